@@ -25,6 +25,7 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EXIV2 REQUIRED IMPORTED_TARGET exiv2)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 if(DOAC_BUILD_TESTS)
   enable_testing()
@@ -81,6 +82,21 @@ target_link_libraries(doac_train PRIVATE ${TORCH_LIBRARIES})
 target_precompile_headers(doac_train REUSE_FROM doac_perception)
 doac_library(doac_eval src/eval doac_vehicle doac_sim doac_mission doac_media doac_perception
              doac_core)
+doac_library(doac_ui src/ui doac_mission doac_media doac_mavlink doac_core ${OpenCV_LIBS}
+             PkgConfig::HTTPLIB)
+# The operator's web pages (src/ui/web), compiled into doac_ui.
+set(DOAC_WEB_FILES live.html review.html common.js style.css)
+set(DOAC_WEB_NAMES kLiveHtml kReviewHtml kCommonJs kStyleCss)
+list(TRANSFORM DOAC_WEB_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/src/ui/web/)
+string(REPLACE ";" "|" _web_files "${DOAC_WEB_FILES}")
+string(REPLACE ";" "|" _web_names "${DOAC_WEB_NAMES}")
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/doac_web_assets.cc
+  COMMAND ${CMAKE_COMMAND} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/doac_web_assets.cc
+          -DNAMESPACE=doac::ui -DFILES=${_web_files} -DNAMES=${_web_names}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS ${DOAC_WEB_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake VERBATIM)
+target_sources(doac_ui PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/doac_web_assets.cc)
 
 # Tests in perception/train build TorchScript fixtures, so they see torch too.
 foreach(t doac_perception_test doac_train_test)
@@ -92,7 +108,7 @@ endforeach()
 # The one CLI: every apps/doac/*.cc registers its own subcommand.
 file(GLOB DOAC_APP_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/doac/*.cc)
 add_executable(doac ${DOAC_APP_SRCS})
-target_link_libraries(doac PRIVATE doac_eval doac_train doac_vehicle doac_perception
+target_link_libraries(doac PRIVATE doac_ui doac_eval doac_train doac_vehicle doac_perception
                       doac_media doac_sim doac_mission doac_mavlink doac_core
                       CLI11::CLI11 ${TORCH_LIBRARIES})
 

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "core/csv.h"
 #include "core/error.h"
 
 namespace doac {
@@ -24,46 +25,10 @@ std::string Quote(const std::string& s) {
   return q + "\"";
 }
 
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> out(1);
-  bool quoted = false;
-  for (size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        out.back() += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        out.back() += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      out.emplace_back();
-    } else if (c != '\r') {
-      out.back() += c;
-    }
-  }
-  return out;
-}
-
 std::string Fmt(const char* fmt, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, fmt, v);
   return buf;
-}
-
-double ParseNum(const std::string& s, const std::string& where) {
-  try {
-    size_t n = 0;
-    const double v = std::stod(s, &n);
-    if (n != s.size()) throw std::invalid_argument(s);
-    return v;
-  } catch (const std::logic_error&) {
-    throw Error(where + ": \"" + s + "\" is not a number");
-  }
 }
 
 }  // namespace
@@ -99,17 +64,17 @@ std::vector<SummaryRow> ReadSummaryCsv(const std::string& path) {
       continue;
     }
     if (line.empty()) continue;
-    const auto f = SplitCsv(line);
+    const auto f = SplitCsvLine(line);
     if (f.size() != 6) {
       throw Error(where + ": expected 6 fields, got " + std::to_string(f.size()));
     }
     SummaryRow r;
     r.video = f[0];
-    r.frame = static_cast<int64_t>(ParseNum(f[1], where));
+    r.frame = static_cast<int64_t>(ParseCsvNumber(f[1], where));
     r.capture_type = f[2];
-    r.bbox_w = ParseNum(f[3], where);
-    r.bbox_h = ParseNum(f[4], where);
-    r.det_conf = ParseNum(f[5], where);
+    r.bbox_w = ParseCsvNumber(f[3], where);
+    r.bbox_h = ParseCsvNumber(f[4], where);
+    r.det_conf = ParseCsvNumber(f[5], where);
     rows.push_back(r);
   }
   if (line_no == 0) throw Error(path + ": empty file (not a summary.csv)");

@@ -1,5 +1,6 @@
 #include "mavlink/messages.h"
 
+#include <cmath>
 #include <cstring>
 #include <type_traits>
 
@@ -176,6 +177,59 @@ Frame MakeFrame(const Message& m, uint8_t sysid, uint8_t compid, uint8_t seq) {
   f.msgid = MessageId(m);
   f.payload = Pack(m);
   return f;
+}
+
+std::vector<StatusText> StatusTextChunks(uint8_t severity, const std::string& text, uint16_t id) {
+  constexpr size_t kChunk = 50, kMaxChunks = 256;
+  std::vector<StatusText> out;
+  if (text.size() <= kChunk) {
+    StatusText m;
+    m.severity = severity;
+    m.text = text;
+    out.push_back(m);
+    return out;
+  }
+  const std::string t = text.substr(0, kChunk * kMaxChunks - 1);
+  for (size_t pos = 0; out.size() < kMaxChunks; pos += kChunk) {
+    StatusText m;
+    m.severity = severity;
+    m.text = pos < t.size() ? t.substr(pos, kChunk) : std::string();
+    m.id = id == 0 ? 1 : id;
+    m.chunk_seq = static_cast<uint8_t>(out.size());
+    out.push_back(m);
+    if (out.back().text.size() < kChunk) break;
+  }
+  return out;
+}
+
+CameraImageCaptured ImageCapturedMessage(const Telemetry& tel, int32_t image_index,
+                                         const std::string& file_url, uint32_t time_boot_ms,
+                                         uint64_t time_utc_us) {
+  CameraImageCaptured m;
+  m.time_utc = time_utc_us;
+  m.time_boot_ms = time_boot_ms;
+  if (tel.has_gps) {
+    m.lat = static_cast<int32_t>(std::lround(tel.lat_deg * 1e7));
+    m.lon = static_cast<int32_t>(std::lround(tel.lon_deg * 1e7));
+    m.alt = static_cast<int32_t>(std::lround(tel.alt_abs_m * 1e3));
+  }
+  m.relative_alt = static_cast<int32_t>(std::lround(tel.alt_rel_m * 1e3));
+  // Camera attitude: yaw about down, then pitch about the camera's right
+  // axis (aerospace z-y-x with zero roll), as a Hamilton quaternion w,x,y,z.
+  const double yaw = std::isfinite(tel.yaw_rad) ? tel.yaw_rad : 0.0;
+  const double pitch =
+      std::isfinite(tel.gimbal_pitch_deg) ? tel.gimbal_pitch_deg * M_PI / 180.0 : 0.0;
+  const double cy = std::cos(yaw / 2), sy = std::sin(yaw / 2);
+  const double cp = std::cos(pitch / 2), sp = std::sin(pitch / 2);
+  m.q[0] = static_cast<float>(cy * cp);
+  m.q[1] = static_cast<float>(-sy * sp);
+  m.q[2] = static_cast<float>(cy * sp);
+  m.q[3] = static_cast<float>(sy * cp);
+  m.image_index = image_index;
+  m.camera_id = 1;
+  m.capture_result = 1;
+  m.file_url = file_url.substr(0, 205);
+  return m;
 }
 
 }  // namespace doac::mavlink

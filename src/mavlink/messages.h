@@ -11,6 +11,7 @@
 #include <variant>
 #include <vector>
 
+#include "core/types.h"
 #include "mavlink/wire.h"
 
 namespace doac::mavlink {
@@ -36,9 +37,14 @@ enum : uint8_t {
   kResultDenied = 2,
   kResultUnsupported = 3,
   kResultFailed = 4,
+  kSeverityEmergency = 0,
+  kSeverityAlert = 1,
   kSeverityCritical = 2,
+  kSeverityError = 3,
   kSeverityWarning = 4,
+  kSeverityNotice = 5,
   kSeverityInfo = 6,
+  kSeverityDebug = 7,
 };
 enum : uint16_t {
   kCmdNavReturnToLaunch = 20,
@@ -152,6 +158,21 @@ std::optional<Message> Unpack(const Frame& f);
 
 // Builds a frame ready for EncodeV2.
 Frame MakeFrame(const Message& m, uint8_t sysid, uint8_t compid, uint8_t seq);
+
+// STATUSTEXT for `text` of any length, as the MAVLink spec chunks it: one
+// message with id 0 when it fits in 50 bytes; otherwise 50-byte chunks that
+// share the nonzero `id` (0 becomes 1), chunk_seq counting from 0, the last
+// one shorter than 50 bytes (an empty chunk follows a text that fills its
+// last chunk exactly). At most 256 chunks; longer text is cut.
+std::vector<StatusText> StatusTextChunks(uint8_t severity, const std::string& text, uint16_t id);
+
+// CAMERA_IMAGE_CAPTURED for image `image_index` (counted from 1) taken at
+// `tel`'s position: lat/lon (degE7) when it has GPS, altitudes (mm), the
+// camera's attitude quaternion from its heading and gimbal pitch, capture
+// result 1 and the image's file name as file_url (cut to 205 bytes).
+CameraImageCaptured ImageCapturedMessage(const Telemetry& tel, int32_t image_index,
+                                         const std::string& file_url, uint32_t time_boot_ms,
+                                         uint64_t time_utc_us);
 
 }  // namespace doac::mavlink
 

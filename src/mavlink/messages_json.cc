@@ -188,6 +188,18 @@ std::vector<Message> SampleMessages() {
   ci.image_index = 42, ci.camera_id = 1, ci.capture_result = 1;
   ci.file_url = "file:///captures/frame_000042.jpg";
   v.push_back(ci);
+  // What doac sends a ground station during a mission: a chunked STATUSTEXT
+  // and the CAMERA_IMAGE_CAPTURED of a capture, from the builders it uses.
+  for (const StatusText& chunk : StatusTextChunks(
+           kSeverityNotice,
+           "doac: capture 3 of individual 7, left flank, ratio_threshold, quality 0.82", 77)) {
+    v.push_back(chunk);
+  }
+  Telemetry tel;
+  tel.has_gps = true;
+  tel.lat_deg = -1.2921234, tel.lon_deg = 36.8219876, tel.alt_abs_m = 1695.25;
+  tel.alt_rel_m = 30.5, tel.yaw_rad = 1.2, tel.gimbal_pitch_deg = -30;
+  v.push_back(ImageCapturedMessage(tel, 3, "capture_000451_id7.jpg", 45100, 1765630045100000ull));
   return v;
 }
 

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 
 namespace doac::mavlink {
@@ -159,6 +160,73 @@ TEST(Messages, StringsAreTruncatedAndTerminated) {
   EXPECT_EQ(rc.capture_result, 1);
   EXPECT_FLOAT_EQ(rc.q[0], 0.5f);
   EXPECT_EQ(rc.file_url, c.file_url);
+}
+
+TEST(Messages, StatusTextFitsOneMessageUpTo50Bytes) {
+  const auto one = StatusTextChunks(kSeverityInfo, "doac: APPROACH", 9);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0].id, 0);  // unchunked
+  EXPECT_EQ(one[0].severity, kSeverityInfo);
+  EXPECT_EQ(RoundTrip(one[0]).text, "doac: APPROACH");
+  ASSERT_EQ(StatusTextChunks(kSeverityInfo, std::string(50, 'a'), 9).size(), 1u);
+}
+
+TEST(Messages, LongStatusTextIsChunkedAndReassembles) {
+  std::string text;
+  for (int i = 0; i < 12; ++i) text += "chunk" + std::to_string(i) + " ";  // 80 bytes
+  const auto chunks = StatusTextChunks(kSeverityWarning, text, 0);
+  ASSERT_EQ(chunks.size(), 2u);
+  std::string joined;
+  for (size_t i = 0; i < chunks.size(); ++i) {
+    const StatusText r = RoundTrip(chunks[i]);
+    EXPECT_EQ(r.id, 1);  // id 0 means unchunked, so a chunked text gets 1
+    EXPECT_EQ(r.chunk_seq, i);
+    EXPECT_EQ(r.severity, kSeverityWarning);
+    joined += r.text;
+  }
+  EXPECT_EQ(joined, text);
+  EXPECT_LT(chunks.back().text.size(), 50u);
+  // A text filling its chunks exactly ends with an empty terminating chunk.
+  const auto exact = StatusTextChunks(kSeverityWarning, std::string(100, 'q'), 5);
+  ASSERT_EQ(exact.size(), 3u);
+  EXPECT_TRUE(exact[2].text.empty());
+  EXPECT_EQ(exact[2].chunk_seq, 2);
+  EXPECT_EQ(exact[2].id, 5);
+}
+
+TEST(Messages, ImageCapturedCarriesPositionAndFileName) {
+  Telemetry tel;
+  tel.has_gps = true;
+  tel.lat_deg = -1.5, tel.lon_deg = 36.75, tel.alt_abs_m = 1700.5, tel.alt_rel_m = 30.25;
+  tel.yaw_rad = M_PI / 2, tel.gimbal_pitch_deg = -90;
+  const auto r = RoundTrip(ImageCapturedMessage(tel, 4, "capture_000100_id2.jpg", 3300, 17u));
+  EXPECT_EQ(r.lat, -15000000);
+  EXPECT_EQ(r.lon, 367500000);
+  EXPECT_EQ(r.alt, 1700500);
+  EXPECT_EQ(r.relative_alt, 30250);
+  EXPECT_EQ(r.image_index, 4);
+  EXPECT_EQ(r.capture_result, 1);
+  EXPECT_EQ(r.time_boot_ms, 3300u);
+  EXPECT_EQ(r.time_utc, 17u);
+  EXPECT_EQ(r.file_url, "capture_000100_id2.jpg");
+  // Camera straight down: its optical axis (x rotated by q) points down (NED +z).
+  const double w = r.q[0], x = r.q[1], y = r.q[2], z = r.q[3];
+  EXPECT_NEAR(w * w + x * x + y * y + z * z, 1.0, 1e-5);
+  const double fx = 1 - 2 * (y * y + z * z), fy = 2 * (x * y + w * z), fz = 2 * (x * z - w * y);
+  EXPECT_NEAR(fx, 0, 1e-5);
+  EXPECT_NEAR(fy, 0, 1e-5);
+  EXPECT_NEAR(fz, 1, 1e-5);
+  // At the horizon the axis points along the heading (east).
+  tel.gimbal_pitch_deg = 0;
+  const auto h = ImageCapturedMessage(tel, 4, "", 0, 0);
+  const double hw = h.q[0], hx = h.q[1], hy = h.q[2], hz = h.q[3];
+  EXPECT_NEAR(2 * (hx * hy + hw * hz), 1, 1e-5);  // east component
+  // Without GPS the position stays zero (unknown), the relative altitude is kept.
+  tel.has_gps = false;
+  const auto n = ImageCapturedMessage(tel, 5, std::string(300, 'f'), 0, 0);
+  EXPECT_EQ(n.lat, 0);
+  EXPECT_EQ(n.relative_alt, 30250);
+  EXPECT_EQ(n.file_url.size(), 205u);
 }
 
 TEST(Messages, UnpackRefusesUnknownAndShortPayloads) {

@@ -1,0 +1,22 @@
+# Writes OUT, a C++ file that defines one `const char NAME[]` per input file
+# holding the file's text, so the web pages ship inside the doac binary.
+# Usage: cmake -DOUT=file.cc -DNAMESPACE=doac::ui -DFILES="a.html|b.js" -DNAMES="kA|kB" -P embed_text.cmake
+string(REPLACE "|" ";" FILES "${FILES}")
+string(REPLACE "|" ";" NAMES "${NAMES}")
+list(LENGTH FILES n)
+math(EXPR last "${n} - 1")
+set(text "// Generated from the files below by cmake/embed_text.cmake; do not edit.\n")
+string(APPEND text "namespace ${NAMESPACE} {\n")
+foreach(i RANGE ${last})
+  list(GET FILES ${i} f)
+  list(GET NAMES ${i} name)
+  file(READ ${f} body)
+  string(FIND "${body}" ")doacweb\"" bad)
+  if(NOT bad EQUAL -1)
+    message(FATAL_ERROR "${f}: contains the raw-string delimiter )doacweb\"")
+  endif()
+  string(APPEND text "// ${f}\nextern const char ${name}[] = R\"doacweb(${body})doacweb\";\n")
+endforeach()
+string(APPEND text "}  // namespace ${NAMESPACE}\n")
+file(WRITE ${OUT}.tmp "${text}")
+file(RENAME ${OUT}.tmp ${OUT})

@@ -1,0 +1,40 @@
+// Plan-view geometry shared by the live page and the review page: every
+// position in metres north and east of the mission's origin, so the pages
+// draw them with a scale bar and a north arrow and need no map tiles.
+#ifndef DOAC_UI_PLAN_H_
+#define DOAC_UI_PLAN_H_
+
+#include <optional>
+
+#include "core/config.h"
+#include "core/types.h"
+
+namespace doac::ui {
+
+struct PlanPoint {
+  double n = 0, e = 0;  // metres north, east of the origin
+};
+
+// Places telemetry on the plan: its local NED position when the source has
+// one, else its GPS fix relative to the first fix this frame saw
+// (equirectangular; good to centimetres over a mission's few hundred metres).
+class PlanFrame {
+ public:
+  std::optional<PlanPoint> Locate(const Telemetry& t);
+
+ private:
+  bool has_origin_ = false;
+  double lat0_ = 0, lon0_ = 0;
+};
+
+// The ground position of a target `range_m` away at `bearing_rad` from the
+// camera axis (clockwise) of a drone at `drone` heading `yaw_rad`; nullopt
+// when the range is unknown (< 0).
+std::optional<PlanPoint> TargetOnPlan(const PlanPoint& drone, double yaw_rad, double range_m,
+                                      double bearing_rad);
+
+inline Json PlanJson(const PlanPoint& p) { return Json{{"n", p.n}, {"e", p.e}}; }
+
+}  // namespace doac::ui
+
+#endif  // DOAC_UI_PLAN_H_
