@@ -160,7 +160,7 @@ std::vector<Json> ReadCaptures(const Mission& m, const fs::path& page_dir) {
 // count from 1 at t = 0); 0 when they cannot tell.
 double InferFps(const std::vector<Json>& caps) {
   for (const Json& c : caps) {
-    if (c.contains("time_s") && c["time_s"].is_number() && c["time_s"].get<double>() > 0.5) {
+    if (c.contains("time_s") && c["time_s"].is_number() && c["time_s"].get<double>() > 0) {
       const double fps = (c["frame"].get<double>() - 1) / c["time_s"].get<double>();
       if (fps > 0) return fps;
     }

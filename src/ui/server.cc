@@ -105,6 +105,7 @@ struct LiveServer::Impl {
   std::string enc_jpeg;
   Clock::time_point enc_time;
   std::atomic<uint64_t> encoded{0};
+  std::atomic<bool> listen_returned{false};
 
   bool Authorized(const httplib::Request& req) const {
     if (req.has_param("token") && SameToken(req.get_param_value("token"), cfg.token)) return true;
@@ -240,6 +241,13 @@ LiveServer::LiveServer(const LiveServerConfig& cfg, LiveState* live)
   m.page = LivePageHtml();
   const int threads = std::max(4, cfg.threads);
   m.http.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  // SO_REUSEADDR only: a restarted doac rebinds at once, but a port another
+  // process listens on is refused (httplib's default SO_REUSEPORT would
+  // share it silently).
+  m.http.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+  });
   m.http.set_keep_alive_timeout(2);
   m.http.set_read_timeout(5);
   m.http.set_write_timeout(5);
@@ -254,7 +262,12 @@ LiveServer::LiveServer(const LiveServerConfig& cfg, LiveState* live)
     }
     m.port = cfg.port;
   }
-  m.thread = std::thread([&m] { m.http.listen_after_bind(); });
+  m.thread = std::thread([&m] {
+    m.http.listen_after_bind();
+    m.listen_returned = true;
+  });
+  // Until the loop runs, stop() would not end it: wait for it (microseconds).
+  while (!m.http.is_running() && !m.listen_returned) std::this_thread::yield();
 }
 
 LiveServer::~LiveServer() {
