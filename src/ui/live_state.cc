@@ -43,7 +43,8 @@ Json TelemetryView(const Telemetry& t) {
 
 }  // namespace
 
-LiveState::LiveState(LiveStateOptions opts) : opts_(std::move(opts)) {}
+LiveState::LiveState(LiveStateOptions opts)
+    : opts_(opts), hold_(opts.hold_flag ? opts.hold_flag : &own_hold_) {}
 
 void LiveState::PublishFrame(LiveFrame frame) {
   // Everything that takes time happens before the lock.
@@ -85,9 +86,6 @@ void LiveState::PublishFrame(LiveFrame frame) {
     if (target) animals_[track] = Json{{"n", target->n}, {"e", target->e}, {"t", t}};
   }
   cv_.notify_all();
-  if (opts_.on_event) {
-    for (const MissionEvent& e : events) opts_.on_event(e);
-  }
 }
 
 void LiveState::PublishCapture(const CaptureRecord& rec, const CaptureFiles& files) {
@@ -109,7 +107,6 @@ void LiveState::PublishCapture(const CaptureRecord& rec, const CaptureFiles& fil
     AddEventLocked(e);
   }
   cv_.notify_all();
-  if (opts_.on_event) opts_.on_event(e);
 }
 
 void LiveState::PublishEnd(double t, const std::string& reason) {
@@ -121,7 +118,6 @@ void LiveState::PublishEnd(double t, const std::string& reason) {
     AddEventLocked(e);
   }
   cv_.notify_all();
-  if (opts_.on_event) opts_.on_event(e);
 }
 
 void LiveState::AddEventLocked(const MissionEvent& e) {
@@ -131,7 +127,7 @@ void LiveState::AddEventLocked(const MissionEvent& e) {
   while (events_.size() > opts_.max_events) events_.pop_front();
 }
 
-void LiveState::RequestHold(bool hold) { hold_.store(hold); }
+void LiveState::RequestHold(bool hold) { hold_->store(hold); }
 
 uint64_t LiveState::frame_seq() const {
   std::lock_guard<std::mutex> lock(mu_);
@@ -162,7 +158,7 @@ Json LiveState::StateJson() const {
   j["frames"] = frames_;
   j["state"] = seq_ ? StateName(o.state) : "WAITING";
   j["note"] = o.note;
-  j["hold_requested"] = hold_.load();
+  j["hold_requested"] = hold_->load();
   j["holding"] = f.hold;
   j["ended"] = ended_;
   j["end_reason"] = end_reason_;

@@ -20,7 +20,6 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
-#include <functional>
 #include <map>
 #include <mutex>
 #include <string>
@@ -39,9 +38,9 @@ struct LiveStateOptions {
   size_t max_track_points = 2000;  // the track is thinned to stay under this
   double track_step_m = 0.5;       // a new track point once the drone moved this far
   size_t max_captures = 5000;      // gallery entries kept
-  // Called on the publisher's thread for every event (e.g. to send it as
-  // MAVLink STATUSTEXT). Must not block.
-  std::function<void(const MissionEvent&)> on_event;
+  // Where the operator's hold is kept; null: inside this LiveState. Point it
+  // at the mission loop's pause flag to let the page hold the mission.
+  std::atomic<bool>* hold_flag = nullptr;
 };
 
 class LiveState {
@@ -52,13 +51,15 @@ class LiveState {
 
   // --- Publisher side (the mission loop) ---------------------------------
 
+  // Every processed frame, on one thread (the mission loop's); the frame's
+  // events (state changes, failsafes, holds) go into the log.
   void PublishFrame(LiveFrame frame);
   // A capture whose files are written (or queued: the gallery asks for an
   // image only once its record is listed, and the record is written last).
   void PublishCapture(const CaptureRecord& rec, const CaptureFiles& files);
   void PublishEnd(double t, const std::string& reason);
   // The operator's hold / resume, as set by the web page.
-  bool hold_requested() const { return hold_.load(); }
+  bool hold_requested() const { return hold_->load(); }
 
   // --- Reader side (the web server) --------------------------------------
 
@@ -90,7 +91,8 @@ class LiveState {
   void AddEventLocked(const MissionEvent& e);
 
   LiveStateOptions opts_;
-  std::atomic<bool> hold_{false};
+  std::atomic<bool> own_hold_{false};
+  std::atomic<bool>* hold_;
   MissionEventDetector detector_;  // publisher thread only
   PlanFrame plan_frame_;           // publisher thread only
 

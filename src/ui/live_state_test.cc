@@ -38,10 +38,7 @@ TEST(LiveState, KeepsOnlyTheNewestFrameAndCountsThem) {
 }
 
 TEST(LiveState, StateChangesFailsafesAndCapturesBecomeEvents) {
-  std::vector<MissionEvent> sent;
-  LiveStateOptions o;
-  o.on_event = [&](const MissionEvent& e) { sent.push_back(e); };
-  LiveState live(o);
+  LiveState live;
   live.PublishFrame(Frame(1, MissionState::kSearch));
   live.PublishFrame(Frame(2, MissionState::kSearch));
   live.PublishFrame(Frame(3, MissionState::kApproach));
@@ -56,16 +53,17 @@ TEST(LiveState, StateChangesFailsafesAndCapturesBecomeEvents) {
   rec.frame_idx = 6, rec.t = 0.2, rec.reason = "ratio_threshold", rec.track_id = 3;
   rec.pose = Pose::kLeft;
   live.PublishCapture(rec, {"/x/capture_000006_id3.jpg", "/x/capture_000006_id3_crop.jpg", ""});
+  const Json sent = live.EventsJson(0);
   ASSERT_EQ(sent.size(), 6u);
-  EXPECT_EQ(sent[0].text, "doac: SEARCH");
-  EXPECT_EQ(sent[1].text, "doac: SEARCH -> APPROACH");
-  EXPECT_EQ(sent[1].severity, mavlink::kSeverityInfo);
-  EXPECT_EQ(sent[2].text, "doac failsafe: hold: stale perception");
-  EXPECT_EQ(sent[2].severity, mavlink::kSeverityWarning);
-  EXPECT_EQ(sent[3].severity, mavlink::kSeverityCritical);  // landing
-  EXPECT_EQ(sent[4].text, "doac: failsafe cleared");
-  EXPECT_EQ(sent[5].text, "doac: capture 1 id3 left ratio_threshold");
-  EXPECT_EQ(sent[5].severity, mavlink::kSeverityNotice);
+  EXPECT_EQ(sent[0]["text"], "doac: SEARCH");
+  EXPECT_EQ(sent[1]["text"], "doac: SEARCH -> APPROACH");
+  EXPECT_EQ(sent[1]["severity"], mavlink::kSeverityInfo);
+  EXPECT_EQ(sent[2]["text"], "doac failsafe: hold: stale perception");
+  EXPECT_EQ(sent[2]["severity"], mavlink::kSeverityWarning);
+  EXPECT_EQ(sent[3]["severity"], mavlink::kSeverityCritical);  // landing
+  EXPECT_EQ(sent[4]["text"], "doac: failsafe cleared");
+  EXPECT_EQ(sent[5]["text"], "doac: capture 1 id3 left ratio_threshold");
+  EXPECT_EQ(sent[5]["severity"], mavlink::kSeverityNotice);
   const Json log = live.EventsJson(4);
   ASSERT_EQ(log.size(), 2u);
   EXPECT_EQ(log[1]["kind"], "capture");
@@ -81,6 +79,12 @@ TEST(LiveState, HoldIsTheOperatorsAndShowsInTheLog) {
   EXPECT_FALSE(live.hold_requested());
   live.RequestHold(true);
   EXPECT_TRUE(live.hold_requested());
+  std::atomic<bool> loop_pause{false};  // the mission loop's flag
+  LiveStateOptions o;
+  o.hold_flag = &loop_pause;
+  LiveState wired(o);
+  wired.RequestHold(true);
+  EXPECT_TRUE(loop_pause.load());
   LiveFrame f = Frame(1, MissionState::kHold);
   f.hold = true;
   live.PublishFrame(f);
