@@ -118,6 +118,12 @@ if(DOAC_BUILD_TESTS)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/mavlink_interop/run.sh $<TARGET_FILE:doac>
                    ${CMAKE_CURRENT_BINARY_DIR}/mavlink_interop)
   set_tests_properties(mavlink_interop PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # The live and review pages in headless chromium against `doac sim --ui`;
+  # skipped (77) without chromium, chromium-driver or python3-selenium.
+  add_test(NAME ui_browser
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/ui/browser_test.py $<TARGET_FILE:doac>
+                   ${CMAKE_CURRENT_BINARY_DIR}/ui_browser)
+  set_tests_properties(ui_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
 
 if(DOAC_BUILD_BENCH)

@@ -149,6 +149,11 @@ function nodeSamples() {
   const tx = new c.StatusText();
   Object.assign(tx, { severity: c.MavSeverity.INFO, text: 'Takeoff detected', id: 0, chunkSeq: 0 });
   out.push(tx);
+  // The second chunk of a chunked text, as doac's live mission sends them.
+  const tx2 = new c.StatusText();
+  Object.assign(tx2, { severity: c.MavSeverity.CRITICAL, text: 'e: land, battery critical',
+    id: 513, chunkSeq: 1 });
+  out.push(tx2);
   const ci = new c.CameraImageCaptured();
   Object.assign(ci, { timeUtc: 1700000000000001n, timeBootMs: 5000, lat: 1, lon: 2, alt: 3,
     relativeAlt: 4, q: [1, 0, 0, 0], imageIndex: 7, cameraId: 1, captureResult: 1,
