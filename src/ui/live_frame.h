@@ -38,8 +38,8 @@ struct LiveFrame {
   ControlOutput out;                   // the controller's decision
   std::optional<Telemetry> telemetry;  // at exposure
   Command sent;                        // what the vehicle was told (after safety)
-  std::string failsafe;  // the active failsafe action and its cause; "" when none
-  bool hold = false;     // the mission is holding on the operator's request
+  std::string failsafe;                // the active failsafe action and its cause; "" when none
+  bool hold = false;                   // the mission is holding on the operator's request
   LiveLink link;
   int64_t frames_dropped = 0;  // frames the loop skipped so far
   double latency_ms = -1;      // frame arrival to command; < 0 unknown

@@ -34,7 +34,7 @@
 namespace doac::ui {
 
 struct LiveStateOptions {
-  size_t max_events = 500;        // newest events kept for the log
+  size_t max_events = 500;         // newest events kept for the log
   size_t max_track_points = 2000;  // the track is thinned to stay under this
   double track_step_m = 0.5;       // a new track point once the drone moved this far
   size_t max_captures = 5000;      // gallery entries kept

@@ -19,8 +19,8 @@ bool Mentions(std::string text, const char* word) {
 }  // namespace
 
 Json MissionEvent::ToJson() const {
-  return Json{{"t", t},       {"frame", frame_idx}, {"severity", severity},
-              {"kind", kind}, {"text", text}};
+  return Json{
+      {"t", t}, {"frame", frame_idx}, {"severity", severity}, {"kind", kind}, {"text", text}};
 }
 
 std::vector<MissionEvent> MissionEventDetector::OnFrame(const LiveFrame& f) {

@@ -8,8 +8,8 @@
 namespace doac::ui {
 namespace {
 
-const cv::Scalar kGrey(200, 200, 200), kGreen(60, 220, 60), kRed(40, 40, 230),
-    kYellow(0, 220, 255), kDark(30, 30, 30);
+const cv::Scalar kGrey(200, 200, 200), kGreen(60, 220, 60), kRed(40, 40, 230), kYellow(0, 220, 255),
+    kDark(30, 30, 30);
 
 void Label(cv::Mat& img, const std::string& text, cv::Point at, double scale, cv::Scalar color) {
   int base = 0;
@@ -36,7 +36,8 @@ cv::Mat DrawOverlay(const LiveFrame& f, const cv::Mat& picture, int max_width) {
     if (img.type() != CV_8UC3) img = cv::Mat(size, CV_8UC3, cv::Scalar(45, 45, 45));
   }
   // Detections' pixels are in the frame's coordinates.
-  const double sx = static_cast<double>(size.width) / fw, sy = static_cast<double>(size.height) / fh;
+  const double sx = static_cast<double>(size.width) / fw,
+               sy = static_cast<double>(size.height) / fh;
   auto rect = [&](const Box& b) {
     return cv::Rect(cv::Point(static_cast<int>(b.x1 * sx), static_cast<int>(b.y1 * sy)),
                     cv::Point(static_cast<int>(b.x2 * sx), static_cast<int>(b.y2 * sy)));
@@ -64,8 +65,8 @@ cv::Mat DrawOverlay(const LiveFrame& f, const cv::Mat& picture, int max_width) {
         const double v = std::clamp((*o.pose_probs)[i], 0.f, 1.f);
         const cv::Point bl(x0 + i * (bw + 2), y0);
         cv::rectangle(img, cv::Rect(bl.x, bl.y - bh, bw, bh), kDark, cv::FILLED);
-        cv::rectangle(img, cv::Rect(bl.x, bl.y - static_cast<int>(bh * v), bw,
-                                    static_cast<int>(bh * v)),
+        cv::rectangle(img,
+                      cv::Rect(bl.x, bl.y - static_cast<int>(bh * v), bw, static_cast<int>(bh * v)),
                       IsLateral(p) ? kGreen : kYellow, cv::FILLED);
       }
     }

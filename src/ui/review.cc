@@ -103,9 +103,8 @@ std::vector<Mission> FindMissions(const fs::path& run) {
       out.push_back({e.path().filename().string(), e.path()});
     }
   }
-  std::sort(out.begin(), out.end(), [](const Mission& a, const Mission& b) {
-    return a.name < b.name;
-  });
+  std::sort(out.begin(), out.end(),
+            [](const Mission& a, const Mission& b) { return a.name < b.name; });
   if (out.empty()) {
     throw Error(run.string() +
                 ": not a doac run folder (no events.csv or captures/, nor subfolders with them)");
@@ -134,7 +133,8 @@ std::vector<Json> ReadCaptures(const Mission& m, const fs::path& page_dir) {
       throw Error(f.string() + ": not a capture record (no integer \"frame\")");
     }
     rec["mission"] = m.name;
-    Json files_j = rec.contains("files") && rec["files"].is_object() ? rec["files"] : Json::object();
+    Json files_j =
+        rec.contains("files") && rec["files"].is_object() ? rec["files"] : Json::object();
     Json links = Json::object();
     for (const char* key : {"crop", "frame"}) {
       if (!files_j.contains(key) || !files_j[key].is_string()) continue;
@@ -203,7 +203,8 @@ Json ReadMission(const Mission& m, const fs::path& page_dir, std::vector<Json>* 
     }
     frames = static_cast<int64_t>(t.rows.size());
     const size_t stride = std::max<size_t>(1, t.rows.size() / kMaxTimelinePoints + 1);
-    for (const char* k : {"frame", "forward", "lateral", "vertical", "yaw"}) cmds[k] = Json::array();
+    for (const char* k : {"frame", "forward", "lateral", "vertical", "yaw"})
+      cmds[k] = Json::array();
     std::string cur;
     int64_t start = 0, last = 0;
     for (size_t r = 0; r < t.rows.size(); ++r) {
@@ -243,9 +244,8 @@ Json ReadMission(const Mission& m, const fs::path& page_dir, std::vector<Json>* 
     rec.frame_idx = c["frame"].get<int64_t>();
     rec.t = c.value("time_s", 0.0);
     rec.reason = c.value("reason", "");
-    rec.track_id = c.contains("track_id") && c["track_id"].is_number_integer()
-                       ? c["track_id"].get<int>()
-                       : -1;
+    rec.track_id =
+        c.contains("track_id") && c["track_id"].is_number_integer() ? c["track_id"].get<int>() : -1;
     if (c.contains("pose") && c["pose"].is_string()) rec.pose = ParsePose(c["pose"]);
     events.push_back(detector.OnCapture(rec).ToJson());
   }
@@ -325,7 +325,8 @@ Json ReviewData(const std::string& run_dir, const std::string& page_dir) {
   const fs::path run(run_dir);
   std::vector<Json> captures;
   Json missions = Json::array();
-  for (const Mission& m : FindMissions(run)) missions.push_back(ReadMission(m, page_dir, &captures));
+  for (const Mission& m : FindMissions(run))
+    missions.push_back(ReadMission(m, page_dir, &captures));
   Json j = Json::object();
   j["run"] = fs::absolute(run).lexically_normal().string();
   const std::time_t now = std::time(nullptr);

@@ -72,10 +72,13 @@ TEST(Review, ReadsTimelineEventsCapturesAndPlan) {
   EXPECT_EQ(m["commands"]["forward"], Json::parse("[0,0,1,1,0,0]"));
   std::vector<std::string> texts;
   for (const Json& e : m["events"]) texts.push_back(e["text"]);
-  const std::vector<std::string> want = {
-      "doac: SEARCH",         "doac: SEARCH -> APPROACH",   "doac failsafe: stale_perception",
-      "doac: APPROACH -> CAPTURE", "doac: failsafe cleared", "doac: capture 1 id3 left ratio_threshold",
-      "doac: CAPTURE -> DONE"};
+  const std::vector<std::string> want = {"doac: SEARCH",
+                                         "doac: SEARCH -> APPROACH",
+                                         "doac failsafe: stale_perception",
+                                         "doac: APPROACH -> CAPTURE",
+                                         "doac: failsafe cleared",
+                                         "doac: capture 1 id3 left ratio_threshold",
+                                         "doac: CAPTURE -> DONE"};
   EXPECT_EQ(texts, want);
   ASSERT_EQ(d["captures"].size(), 1u);
   const Json& c = d["captures"][0];
@@ -83,7 +86,8 @@ TEST(Review, ReadsTimelineEventsCapturesAndPlan) {
   EXPECT_NEAR(c["probabilities"]["left"].get<double>(), 0.9, 1e-6);
   const std::string crop = c["files"]["crop"];
   EXPECT_EQ(c["links"][crop].get<std::string>().rfind("data:image/jpeg;base64,/9j/", 0), 0u);
-  EXPECT_EQ(c["links"][c["files"]["frame"].get<std::string>()], "sim/captures/capture_000005_id3.jpg");
+  EXPECT_EQ(c["links"][c["files"]["frame"].get<std::string>()],
+            "sim/captures/capture_000005_id3.jpg");
   EXPECT_EQ(m["plan"]["pins"][0]["n"], 12.0);
   EXPECT_EQ(m["plan"]["pins"][0]["e"], -4.0);
 }
@@ -106,8 +110,9 @@ TEST(Review, AFolderOfMissionsBecomesOneReviewWithTheSummary) {
   const std::string root = testing_util::ScratchDir();
   MakeRun(root, "a");
   MakeRun(root, "b");
-  WriteFileAtomic(root + "/summary.csv",
-                  "video,frame,capture_type,bbox_w,bbox_h,det_conf\na,5,ratio_threshold,50,40,0.9\n");
+  WriteFileAtomic(
+      root + "/summary.csv",
+      "video,frame,capture_type,bbox_w,bbox_h,det_conf\na,5,ratio_threshold,50,40,0.9\n");
   const Json d = ReviewData(root, root);
   ASSERT_EQ(d["missions"].size(), 2u);
   EXPECT_EQ(d["missions"][1]["name"], "b");

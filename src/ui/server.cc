@@ -161,8 +161,8 @@ struct LiveServer::Impl {
       res.set_content(live->CapturesJson().dump(), "application/json");
     });
     http.Get("/api/log", [this](const httplib::Request& req, httplib::Response& res) {
-      const int64_t after = req.has_param("after") ? std::atoll(req.get_param_value("after").c_str())
-                                                   : 0;
+      const int64_t after =
+          req.has_param("after") ? std::atoll(req.get_param_value("after").c_str()) : 0;
       res.set_content(live->EventsJson(after).dump(), "application/json");
     });
     http.Get("/api/frame", [this](const httplib::Request& req, httplib::Response& res) {
@@ -202,8 +202,8 @@ struct LiveServer::Impl {
     http.Post("/api/hold", hold(true));
     http.Post("/api/resume", hold(false));
     http.Get("/api/events", [this](const httplib::Request& req, httplib::Response& res) {
-      int64_t after_event = req.has_param("after") ? std::atoll(req.get_param_value("after").c_str())
-                                                   : 0;
+      int64_t after_event =
+          req.has_param("after") ? std::atoll(req.get_param_value("after").c_str()) : 0;
       uint64_t sent_seq = ~0ull;  // the first state goes out at once
       auto next = Clock::now();
       res.set_chunked_content_provider(
