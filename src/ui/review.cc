@@ -112,6 +112,35 @@ std::vector<Mission> FindMissions(const fs::path& run) {
   return out;
 }
 
+// Throws naming `where` and the key when a field the page reads has the
+// wrong type, so a damaged record is one clear line, never a crash.
+void ValidateRecord(const Json& rec, const std::string& where) {
+  if (!rec.is_object() || !rec.contains("frame") || !rec["frame"].is_number_integer()) {
+    throw Error(where + ": not a capture record (no integer \"frame\")");
+  }
+  auto want = [&](const char* key, bool ok, const char* what) {
+    if (rec.contains(key) && !ok) throw Error(where + ": \"" + key + "\" is not " + what);
+  };
+  auto at = [&](const char* key) -> const Json& { return rec[key]; };
+  want("time_s", rec.contains("time_s") && at("time_s").is_number(), "a number");
+  want("conf", rec.contains("conf") && at("conf").is_number(), "a number");
+  want("reason", rec.contains("reason") && at("reason").is_string(), "a string");
+  want("track_id", rec.contains("track_id") && at("track_id").is_number_integer(), "an integer");
+  want("pose", rec.contains("pose") && (at("pose").is_string() || at("pose").is_null()),
+       "a pose name or null");
+  want("files", rec.contains("files") && at("files").is_object(), "an object");
+  want("telemetry",
+       rec.contains("telemetry") && (at("telemetry").is_object() || at("telemetry").is_null()),
+       "an object or null");
+  if (rec.contains("probabilities") && !rec["probabilities"].is_null()) {
+    bool ok = rec["probabilities"].is_object();
+    if (ok) {
+      for (const auto& [k, v] : rec["probabilities"].items()) ok = ok && v.is_number();
+    }
+    want("probabilities", ok, "an object of numbers or null");
+  }
+}
+
 // Reads the capture records of one mission, oldest frame first, with the
 // crop embedded and the frame linked relative to `page_dir`.
 std::vector<Json> ReadCaptures(const Mission& m, const fs::path& page_dir) {
@@ -129,9 +158,7 @@ std::vector<Json> ReadCaptures(const Mission& m, const fs::path& page_dir) {
     } catch (const Json::exception& e) {
       throw Error(f.string() + ": not a capture record (" + e.what() + ")");
     }
-    if (!rec.is_object() || !rec.contains("frame") || !rec["frame"].is_number_integer()) {
-      throw Error(f.string() + ": not a capture record (no integer \"frame\")");
-    }
+    ValidateRecord(rec, f.string());
     rec["mission"] = m.name;
     Json files_j =
         rec.contains("files") && rec["files"].is_object() ? rec["files"] : Json::object();

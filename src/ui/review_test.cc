@@ -135,6 +135,9 @@ TEST(Review, BadInputIsOneClearError) {
   const std::string run = MakeRun(root, "m");
   WriteFileAtomic(run + "/captures/capture_000009.json", "{\"frame\": 9, ");
   EXPECT_NE(message(run).find("capture_000009.json: not a capture record"), std::string::npos);
+  WriteFileAtomic(run + "/captures/capture_000009.json", R"({"frame": 9, "track_id": "x"})");
+  EXPECT_NE(message(run).find("capture_000009.json: \"track_id\" is not an integer"),
+            std::string::npos);
   fs::remove(run + "/captures/capture_000009.json");
   WriteFileAtomic(run + "/events.csv", std::string(kHeader) + "\n" + Row(1, "FLYING", 0) + "\n");
   EXPECT_NE(message(run).find("events.csv:2: unknown mission state \"FLYING\""), std::string::npos);
