@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "apps/doac/command.h"
+#include "batch/batch.h"
 #include "eval/summary.h"
 
 namespace doac::app {
@@ -19,8 +20,10 @@ void Setup(CLI::App& app) {
   sub->add_option("DIR", *paths, "replay --out folders or summary CSV files")->required();
   sub->add_option("--csv", *csv, "also write the merged summary.csv here");
   sub->callback([paths, csv] {
-    const std::vector<SummaryRow> rows = CollectSummaries(*paths);
+    std::string batch_status;  // done/failed/missing of `doac batch` run folders
+    const std::vector<SummaryRow> rows = CollectSummaries(ExpandBatchRuns(*paths, &batch_status));
     std::fputs(FormatSummary(rows).c_str(), stdout);
+    std::fputs(batch_status.c_str(), stdout);
     if (!csv->empty()) WriteSummaryCsv(*csv, rows);
   });
 }

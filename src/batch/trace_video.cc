@@ -1,0 +1,52 @@
+#include "batch/trace_video.h"
+
+#include <chrono>
+#include <memory>
+
+#include "core/error.h"
+#include "media/prefetch_source.h"
+#include "media/trace.h"
+#include "media/video_source.h"
+
+namespace doac {
+
+TraceVideoStats TraceVideo(const std::string& video, Perceiver& perceiver,
+                           const std::string& trace_path, const TraceVideoOptions& opts) {
+  if (opts.every_n < 1) {
+    throw Error("--every-n " + std::to_string(opts.every_n) + ": must be at least 1");
+  }
+  if (opts.max_frames < 0) throw Error("--max-frames: must be >= 0");
+  const auto t0 = std::chrono::steady_clock::now();
+  PrefetchSource src(OpenVideoSource(video), {opts.every_n, opts.prefetch});
+
+  TraceHeader header;
+  header.source = opts.source_name.empty() ? video : opts.source_name;
+  header.width = src.width();
+  header.height = src.height();
+  header.fps = src.fps();
+  const std::vector<std::string>& classes = perceiver.DetClasses();
+  for (size_t i = 0; i < classes.size(); ++i) header.det_classes[static_cast<int>(i)] = classes[i];
+  TraceWriter writer(trace_path, header);
+
+  TraceVideoStats stats;
+  stats.frame_count = src.frame_count();
+  VideoFrame f;
+  while (src.Read(&f)) {
+    if (opts.max_frames > 0 && f.index > opts.max_frames) break;
+    const std::vector<Detection> dets = perceiver.Process(f.bgr);
+    writer.Write(f.index, f.t, dets);
+    ++stats.processed;
+    stats.detections += static_cast<int64_t>(dets.size());
+    stats.frames_read = f.index;
+    if (opts.progress) opts.progress(stats.frames_read, stats.processed);
+  }
+  writer.Close();
+  // Frames every_n skipped after the last kept one were decoded too.
+  const int64_t decoded = src.decoded();
+  stats.frames_read = opts.max_frames > 0 ? std::min(decoded, opts.max_frames) : decoded;
+  if (stats.processed == 0) throw Error(video + ": no frame was processed");
+  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return stats;
+}
+
+}  // namespace doac

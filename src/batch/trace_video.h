@@ -1,0 +1,42 @@
+// Perception over one video into a perception trace (media/trace.h): the
+// models see every frame `every_n` keeps, while the video is decoded on its
+// own thread ahead of them (media/prefetch_source.h). A mission replayed from
+// the trace (eval/replay.h) sees each kept frame at its real timestamp.
+#ifndef DOAC_BATCH_TRACE_VIDEO_H_
+#define DOAC_BATCH_TRACE_VIDEO_H_
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "perception/perceiver.h"
+
+namespace doac {
+
+struct TraceVideoOptions {
+  int every_n = 1;         // run the models on frames 1, 1+N, 1+2N, ...
+  int64_t max_frames = 0;  // read at most this many source frames (0 = all)
+  int prefetch = 4;        // frames decoded ahead of the models
+  // The trace header's "source"; default: the video path as given.
+  std::string source_name;
+  // Called after each source frame with (frames read, frames processed).
+  std::function<void(int64_t read, int64_t processed)> progress;
+};
+
+struct TraceVideoStats {
+  int64_t frames_read = 0;  // source frames decoded (those every_n skipped too)
+  int64_t processed = 0;    // frames the models ran on (trace lines)
+  int64_t detections = 0;
+  int64_t frame_count = -1;  // the source's own frame count (-1 unknown)
+  double seconds = 0;
+};
+
+// Writes the trace of `video` to `trace_path`. Throws doac::Error naming the
+// video when it can't be opened or no frame was processed, and naming the
+// flag when every_n or max_frames is out of range.
+TraceVideoStats TraceVideo(const std::string& video, Perceiver& perceiver,
+                           const std::string& trace_path, const TraceVideoOptions& opts);
+
+}  // namespace doac
+
+#endif  // DOAC_BATCH_TRACE_VIDEO_H_
