@@ -103,6 +103,11 @@ if(DOAC_BUILD_TESTS)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/mavlink_interop/run.sh $<TARGET_FILE:doac>
                    ${CMAKE_CURRENT_BINARY_DIR}/mavlink_interop)
   set_tests_properties(mavlink_interop PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # `doac batch` on a real one-node Slurm it starts itself (never skipped).
+  add_test(NAME slurm_batch
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/slurm/run.sh $<TARGET_FILE:doac>
+                   ${CMAKE_CURRENT_BINARY_DIR}/slurm_batch)
+  set_tests_properties(slurm_batch PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
 endif()
 
 if(DOAC_BUILD_BENCH)
