@@ -377,10 +377,34 @@ BatchReport RunBatch(const BatchOptions& opts_in) {
   AssignShards(&tasks, sh.n);
 
   const std::string run = opts.out_dir;
-  MakeDirs(run);
-  MakeDirs((fs::path(run) / kLockDir).string());
   const std::string batch_file = (fs::path(run) / kBatchFile).string();
   CheckSameOptions(batch_file, opts.options);
+
+  BatchReport rep;
+  rep.videos = static_cast<int>(tasks.size());
+  std::vector<const BatchTask*> mine;
+  bool work_left = false;
+  for (const BatchTask& t : tasks) {
+    rep.total_weight += t.weight;
+    if (t.shard != sh.k) continue;
+    mine.push_back(&t);
+    rep.my_weight += t.weight;
+    std::error_code ec;
+    work_left |= !fs::exists(fs::path(run) / t.name / kDoneFile, ec);
+  }
+  // The models load before anything is written: a run that fails on them
+  // leaves the run folder as it was.
+  ReplayOptions ro = opts.replay;
+  std::unique_ptr<Perceiver> perceiver;
+  if (work_left) {
+    if (ro.perception.detector_path.empty()) {
+      throw Error("--detector: batch runs the models on every video; give a detector");
+    }
+    perceiver = MakePerceiver(ro.perception);
+  }
+
+  MakeDirs(run);
+  MakeDirs((fs::path(run) / kLockDir).string());
   {
     // Every shard writes the same file; the rename makes that safe.
     Json j = {{"doac_batch", 1},
@@ -392,15 +416,6 @@ BatchReport RunBatch(const BatchOptions& opts_in) {
     WriteFileAtomic(batch_file, j.dump(2) + "\n");
   }
 
-  BatchReport rep;
-  rep.videos = static_cast<int>(tasks.size());
-  std::vector<const BatchTask*> mine;
-  for (const BatchTask& t : tasks) {
-    rep.total_weight += t.weight;
-    if (t.shard != sh.k) continue;
-    mine.push_back(&t);
-    rep.my_weight += t.weight;
-  }
   // Longest first within the shard too.
   std::stable_sort(mine.begin(), mine.end(),
                    [](const BatchTask* a, const BatchTask* b) { return a->weight > b->weight; });
@@ -411,13 +426,11 @@ BatchReport RunBatch(const BatchOptions& opts_in) {
            " s of video (" +
            Fmt("%.0f", rep.total_weight > 0 ? 100 * rep.my_weight / rep.total_weight : 0) + "%)");
 
-  ReplayOptions ro = opts.replay;
   ro.out_dir = run;
   ro.jobs = 1;
   ro.shard_k = 0;
   ro.shard_n = 1;
   if (!ro.log) ro.log = opts.log;
-  std::unique_ptr<Perceiver> perceiver;  // loaded once, at the first video to do
   const std::string shard_text = std::to_string(sh.k) + "/" + std::to_string(sh.n);
 
   for (const BatchTask* t : mine) {
@@ -444,12 +457,7 @@ BatchReport RunBatch(const BatchOptions& opts_in) {
       fs::remove_all(dir, ec);
       if (ec) throw Error(dir.string() + ": cannot remove: " + ec.message());
     }
-    if (!perceiver) {
-      if (ro.perception.detector_path.empty()) {
-        throw Error("--detector: batch runs the models on every video; give a detector");
-      }
-      perceiver = MakePerceiver(ro.perception);
-    }
+    if (!perceiver) perceiver = MakePerceiver(ro.perception);  // done.json went away since
     const auto t0 = std::chrono::steady_clock::now();
     try {
       MakeDirs(dir.string());

@@ -323,6 +323,21 @@ TEST(RunBatch, LockedVideoIsLeftToItsOwnerAndOtherOptionsAreRefused) {
   EXPECT_FALSE(fs::exists(dir / "run" / "b" / "done.json"));
 }
 
+TEST(RunBatch, BadModelsWriteNothingAndADoneRunNeedsNoModels) {
+  const fs::path dir = Scratch("models");
+  const Models m = WriteModels(dir);
+  WriteClip(dir / "in" / "a.avi", 6);
+  BatchOptions bad = Options(dir, m, 0, 1);
+  bad.replay.perception.detector_path = (dir / "missing.torchscript").string();
+  EXPECT_THROW(RunBatch(bad), Error);
+  EXPECT_FALSE(fs::exists(dir / "run"));
+  EXPECT_EQ(RunBatch(Options(dir, m, 0, 1)).done, 1);
+  fs::remove(m.det);  // everything is done: nothing needs the models
+  const BatchReport r = RunBatch(Options(dir, m, 0, 1));
+  EXPECT_EQ(r.skipped, 1);
+  EXPECT_EQ(r.done, 0);
+}
+
 TEST(TraceVideo, EveryNKeepsRealTimestamps) {
   const fs::path dir = Scratch("every_n");
   const Models m = WriteModels(dir);
