@@ -211,6 +211,7 @@ measure() {
   start_cluster
   models
   make_videos "$WORK/videos"
+  echo "machine: $(nproc) cores, load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
   echo "| array tasks | wall s (submit to last task done) | work per shard: videos, s of video, busy s |"
   echo "| --- | --- | --- |"
   for n in 1 2 4; do
@@ -229,6 +230,7 @@ measure() {
     done
     echo "| $n | $(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.1f", b - a }') | $shares |"
   done
+  echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
 }
 
 if [ "$MODE" = "--measure" ]; then
