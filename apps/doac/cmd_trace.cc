@@ -9,9 +9,8 @@
 #include <string>
 
 #include "apps/doac/command.h"
+#include "batch/trace_video.h"
 #include "core/error.h"
-#include "media/trace.h"
-#include "media/video_source.h"
 #include "perception/cli_options.h"
 #include "perception/perceiver.h"
 
@@ -61,41 +60,28 @@ class Progress {
 void RunTrace(const TraceArgs& a) {
   if (a.every_n < 1) throw Error("--every-n " + std::to_string(a.every_n) + ": must be >= 1");
   if (a.max_frames < 0) throw Error("--max-frames: must be >= 0");
-  std::unique_ptr<VideoSource> src = OpenVideoSource(a.source);
   std::unique_ptr<Perceiver> perceiver = MakePerceiver(a.perception);
-
-  TraceHeader header;
-  header.source = a.source;
-  header.width = src->width();
-  header.height = src->height();
-  header.fps = src->fps();
-  for (size_t i = 0; i < perceiver->DetClasses().size(); ++i)
-    header.det_classes[static_cast<int>(i)] = perceiver->DetClasses()[i];
-  TraceWriter writer(a.out, header);
-
-  int64_t total = src->frame_count();
-  if (a.max_frames > 0 && (total < 0 || total > a.max_frames)) total = a.max_frames;
-  Progress progress(total, !a.quiet);
+  TraceVideoOptions o;
+  o.every_n = a.every_n;
+  o.max_frames = a.max_frames;
+  // The bar's total: the source's frame count, known once it is open.
+  std::unique_ptr<Progress> progress;
   const auto t0 = std::chrono::steady_clock::now();
-  int64_t read = 0, processed = 0, boxes = 0;
-  VideoFrame f;
-  while ((a.max_frames == 0 || read < a.max_frames) && src->Read(&f)) {
-    ++read;
-    if ((f.index - 1) % a.every_n == 0) {
-      const std::vector<Detection> dets = perceiver->Process(f.bgr);
-      writer.Write(f.index, f.t, dets);
-      ++processed;
-      boxes += static_cast<int64_t>(dets.size());
+  o.progress = [&](const TraceVideoStats& st) {
+    if (!progress) {
+      int64_t total = st.frame_count;
+      if (a.max_frames > 0 && (total < 0 || total > a.max_frames)) total = a.max_frames;
+      progress = std::make_unique<Progress>(total, !a.quiet);
     }
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    progress.Update(read, processed, s > 0 ? processed / s : 0);
-  }
-  progress.Finish();
-  writer.Close();
-  if (processed == 0) throw Error(a.source + ": no frame was processed");
+    progress->Update(st.frames_read, st.processed, s > 0 ? st.processed / s : 0);
+  };
+  const TraceVideoStats st = TraceVideo(a.source, *perceiver, a.out, o);
+  if (progress) progress->Finish();
   if (!a.quiet) {
     std::fprintf(stderr, "doac trace: %lld frames processed, %lld detections -> %s\n",
-                 static_cast<long long>(processed), static_cast<long long>(boxes), a.out.c_str());
+                 static_cast<long long>(st.processed), static_cast<long long>(st.detections),
+                 a.out.c_str());
   }
 }
 

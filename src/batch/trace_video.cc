@@ -1,5 +1,6 @@
 #include "batch/trace_video.h"
 
+#include <algorithm>
 #include <chrono>
 #include <memory>
 
@@ -38,7 +39,7 @@ TraceVideoStats TraceVideo(const std::string& video, Perceiver& perceiver,
     ++stats.processed;
     stats.detections += static_cast<int64_t>(dets.size());
     stats.frames_read = f.index;
-    if (opts.progress) opts.progress(stats.frames_read, stats.processed);
+    if (opts.progress) opts.progress(stats);
   }
   writer.Close();
   // Frames every_n skipped after the last kept one were decoded too.

@@ -13,22 +13,22 @@
 
 namespace doac {
 
-struct TraceVideoOptions {
-  int every_n = 1;         // run the models on frames 1, 1+N, 1+2N, ...
-  int64_t max_frames = 0;  // read at most this many source frames (0 = all)
-  int prefetch = 4;        // frames decoded ahead of the models
-  // The trace header's "source"; default: the video path as given.
-  std::string source_name;
-  // Called after each source frame with (frames read, frames processed).
-  std::function<void(int64_t read, int64_t processed)> progress;
-};
-
 struct TraceVideoStats {
   int64_t frames_read = 0;  // source frames decoded (those every_n skipped too)
   int64_t processed = 0;    // frames the models ran on (trace lines)
   int64_t detections = 0;
   int64_t frame_count = -1;  // the source's own frame count (-1 unknown)
   double seconds = 0;
+};
+
+struct TraceVideoOptions {
+  int every_n = 1;         // run the models on frames 1, 1+N, 1+2N, ...
+  int64_t max_frames = 0;  // read at most this many source frames (0 = all)
+  int prefetch = 4;        // frames decoded ahead of the models
+  // The trace header's "source"; default: the video path as given.
+  std::string source_name;
+  // Called after each processed frame with the counts so far; may be empty.
+  std::function<void(const TraceVideoStats&)> progress;
 };
 
 // Writes the trace of `video` to `trace_path`. Throws doac::Error naming the
