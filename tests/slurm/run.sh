@@ -175,7 +175,7 @@ make_videos() {  # six short pan/zoom clips over the aerial frames, a red "anima
   # name base frames box(x y w h) zoom-per-frame pan-per-frame
   local specs=("v1 1 20 600 330 40 28 0.040 2" "v2 2 25 500 300 36 30 0.030 -2"
     "v3 1 30 700 400 30 24 0.030 1" "v4 2 35 640 360 44 30 0.020 0"
-    "v5 1 40 560 320 32 32 0.025 -1" "v6 2 45 620 340 40 36 0.020 2")
+    "v5 1 40 560 320 32 32 0.025 -1" "v6 2 90 620 340 40 36 0.012 1")
   for s in "${specs[@]}"; do
     read -r name base frames bx by bw bh zr pan <<<"$s"
     local cx=$((bx + bw / 2)) cy=$((by + bh / 2))
