@@ -188,9 +188,9 @@ void CheckSameOptions(const std::string& batch_file, const Json& options) {
 }  // namespace
 
 bool IsVideoPath(const std::string& path) {
-  static const std::set<std::string> kExt = {".mp4",  ".mov",  ".avi", ".mkv",  ".m4v",
-                                             ".mts",  ".m2ts", ".ts",  ".webm", ".mpg",
-                                             ".mpeg", ".wmv",  ".flv", ".3gp",  ".lrv"};
+  // Not .LRV/.LRF: cameras' low-resolution proxies of the same footage.
+  static const std::set<std::string> kExt = {".mp4",  ".mov",  ".avi", ".mkv",  ".m4v", ".mts",
+                                             ".m2ts", ".webm", ".mpg", ".mpeg", ".wmv", ".3gp"};
   return kExt.count(Lower(fs::path(path).extension().string())) > 0;
 }
 
@@ -206,6 +206,11 @@ std::vector<BatchTask> ListBatchTasks(const std::string& input) {
     if (ec) throw Error(input + ": cannot list folder: " + ec.message());
     for (; it != fs::recursive_directory_iterator(); it.increment(ec)) {
       if (ec) throw Error(input + ": cannot list folder: " + ec.message());
+      const std::string file = it->path().filename().string();
+      if (!file.empty() && file[0] == '.') {  // hidden, e.g. macOS "._DJI_0001.MP4" forks
+        if (it->is_directory(ec)) it.disable_recursion_pending();
+        continue;
+      }
       if (it->is_regular_file(ec) && IsVideoPath(it->path().string())) {
         tasks.push_back(TaskFor(it->path()));
       }

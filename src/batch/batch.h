@@ -40,7 +40,8 @@ struct BatchTask {
   int shard = 0;           // 0-based
 };
 
-// The videos of `input`: a folder searched recursively for video files, one
+// The videos of `input`: a folder searched recursively for video files
+// (hidden files and folders left out), one
 // video file, or a manifest (a text file with one video path per line; blank
 // lines and lines starting with '#' are skipped; relative paths are taken
 // from the manifest's folder). Sorted by path, names unique. Throws

@@ -60,6 +60,9 @@ TEST(ListBatchTasks, FolderIsSearchedRecursivelyWithSidecars) {
   WriteFileAtomic((dir / "in" / "day2" / "DJI_0001.mp4").string(), "xx");
   WriteFileAtomic((dir / "in" / "day2" / "notes.txt").string(), "not a video");
   WriteFileAtomic((dir / "in" / "b.avi").string(), "xxx");
+  WriteFileAtomic((dir / "in" / "day1" / "._DJI_0001.MP4").string(), "macOS fork");
+  WriteFileAtomic((dir / "in" / ".trash" / "old.mp4").string(), "x");
+  WriteFileAtomic((dir / "in" / "day1" / "DJI_0001.LRV").string(), "proxy");
   const std::vector<BatchTask> tasks = ListBatchTasks((dir / "in").string());
   ASSERT_EQ(tasks.size(), 3u);
   EXPECT_EQ(Names(tasks), (std::vector<std::string>{"b", "DJI_0001", "DJI_0001_2"}));
