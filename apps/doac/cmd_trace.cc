@@ -7,10 +7,13 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "apps/doac/command.h"
 #include "batch/trace_video.h"
 #include "core/error.h"
+#include "media/trace.h"
+#include "media/video_source.h"
 #include "perception/cli_options.h"
 #include "perception/perceiver.h"
 
@@ -60,24 +63,24 @@ class Progress {
 void RunTrace(const TraceArgs& a) {
   if (a.every_n < 1) throw Error("--every-n " + std::to_string(a.every_n) + ": must be >= 1");
   if (a.max_frames < 0) throw Error("--max-frames: must be >= 0");
+  std::unique_ptr<VideoSource> src = OpenVideoSource(a.source);
   std::unique_ptr<Perceiver> perceiver = MakePerceiver(a.perception);
+
   TraceVideoOptions o;
   o.every_n = a.every_n;
   o.max_frames = a.max_frames;
-  // The bar's total: the source's frame count, known once it is open.
-  std::unique_ptr<Progress> progress;
+  o.source_name = a.source;
+  int64_t total = src->frame_count();
+  if (a.max_frames > 0 && (total < 0 || total > a.max_frames)) total = a.max_frames;
+  Progress progress(total, !a.quiet);
   const auto t0 = std::chrono::steady_clock::now();
   o.progress = [&](const TraceVideoStats& st) {
-    if (!progress) {
-      int64_t total = st.frame_count;
-      if (a.max_frames > 0 && (total < 0 || total > a.max_frames)) total = a.max_frames;
-      progress = std::make_unique<Progress>(total, !a.quiet);
-    }
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    progress->Update(st.frames_read, st.processed, s > 0 ? st.processed / s : 0);
+    progress.Update(st.frames_read, st.processed, s > 0 ? st.processed / s : 0);
   };
-  const TraceVideoStats st = TraceVideo(a.source, *perceiver, a.out, o);
-  if (progress) progress->Finish();
+  // The one trace loop (batch/trace_video.h): decoding runs ahead on its own thread.
+  const TraceVideoStats st = TraceVideo(std::move(src), *perceiver, a.out, o);
+  progress.Finish();
   if (!a.quiet) {
     std::fprintf(stderr, "doac trace: %lld frames processed, %lld detections -> %s\n",
                  static_cast<long long>(st.processed), static_cast<long long>(st.detections),

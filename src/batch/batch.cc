@@ -469,7 +469,7 @@ BatchReport RunBatch(const BatchOptions& opts_in) {
       const std::string trace = (dir / "trace.jsonl").string();
       TraceVideoOptions tvo;
       tvo.every_n = opts.every_n;
-      const TraceVideoStats ts = TraceVideo(t->video, *perceiver, trace, tvo);
+      const TraceVideoStats ts = TraceVideo(OpenVideoSource(t->video), *perceiver, trace, tvo);
       const ReplayResult r = ReplayOne(trace, t->name, ro);
       WriteSummaryCsv((dir / "summary.csv").string(), {r.summary});
       const double secs =

@@ -17,6 +17,7 @@
 #include "core/error.h"
 #include "eval/summary.h"
 #include "media/trace.h"
+#include "media/video_source.h"
 #include "perception/fixture_models.h"
 
 namespace doac {
@@ -352,7 +353,8 @@ TEST(TraceVideo, EveryNKeepsRealTimestamps) {
   const auto perceiver = MakePerceiver(po);
   TraceVideoOptions o;
   o.every_n = 4;
-  const TraceVideoStats s = TraceVideo(video, *perceiver, (dir / "t.jsonl").string(), o);
+  const TraceVideoStats s =
+      TraceVideo(OpenVideoSource(video), *perceiver, (dir / "t.jsonl").string(), o);
   EXPECT_EQ(s.frames_read, 10);
   EXPECT_EQ(s.processed, 3);
   TraceHeader h;
@@ -366,7 +368,8 @@ TEST(TraceVideo, EveryNKeepsRealTimestamps) {
   EXPECT_EQ(h.source, video);
   EXPECT_EQ(h.width, 640);
   o.every_n = 0;
-  EXPECT_THROW(TraceVideo(video, *perceiver, (dir / "u.jsonl").string(), o), Error);
+  EXPECT_THROW(TraceVideo(OpenVideoSource(video), *perceiver, (dir / "u.jsonl").string(), o),
+               Error);
 }
 
 TEST(SbatchScript, ArrayResourcesAndTheExactCommand) {

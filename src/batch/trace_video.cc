@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <memory>
+#include <utility>
 
 #include "core/error.h"
 #include "media/prefetch_source.h"
@@ -11,14 +12,16 @@
 
 namespace doac {
 
-TraceVideoStats TraceVideo(const std::string& video, Perceiver& perceiver,
+TraceVideoStats TraceVideo(std::unique_ptr<VideoSource> source, Perceiver& perceiver,
                            const std::string& trace_path, const TraceVideoOptions& opts) {
   if (opts.every_n < 1) {
     throw Error("--every-n " + std::to_string(opts.every_n) + ": must be at least 1");
   }
   if (opts.max_frames < 0) throw Error("--max-frames: must be >= 0");
   const auto t0 = std::chrono::steady_clock::now();
-  PrefetchSource src(OpenVideoSource(video), {opts.every_n, opts.prefetch});
+  if (!source) throw Error("trace: no source");
+  const std::string video = source->name();
+  PrefetchSource src(std::move(source), {opts.every_n, opts.prefetch});
 
   TraceHeader header;
   header.source = opts.source_name.empty() ? video : opts.source_name;

@@ -7,8 +7,10 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 
+#include "media/video_source.h"
 #include "perception/perceiver.h"
 
 namespace doac {
@@ -25,16 +27,17 @@ struct TraceVideoOptions {
   int every_n = 1;         // run the models on frames 1, 1+N, 1+2N, ...
   int64_t max_frames = 0;  // read at most this many source frames (0 = all)
   int prefetch = 4;        // frames decoded ahead of the models
-  // The trace header's "source"; default: the video path as given.
+  // The trace header's "source"; default: the source's name().
   std::string source_name;
   // Called after each processed frame with the counts so far; may be empty.
   std::function<void(const TraceVideoStats&)> progress;
 };
 
-// Writes the trace of `video` to `trace_path`. Throws doac::Error naming the
-// video when it can't be opened or no frame was processed, and naming the
-// flag when every_n or max_frames is out of range.
-TraceVideoStats TraceVideo(const std::string& video, Perceiver& perceiver,
+// Writes the trace of `source` (a recorded video or image folder, opened
+// with OpenVideoSource) to `trace_path`, decoding it ahead on its own thread.
+// Throws doac::Error naming the source when no frame was processed, and
+// naming the flag when every_n or max_frames is out of range.
+TraceVideoStats TraceVideo(std::unique_ptr<VideoSource> source, Perceiver& perceiver,
                            const std::string& trace_path, const TraceVideoOptions& opts);
 
 }  // namespace doac
