@@ -30,7 +30,7 @@ fail() {
 say() { echo "slurm test: $*"; }
 trap 'fail "line $LINENO: a command failed"' ERR
 
-for t in munged slurmctld slurmd sbatch squeue scancel scontrol sinfo ffmpeg jq ss; do
+for t in munged slurmctld slurmd sbatch squeue scancel scontrol sinfo ffmpeg jq; do
   command -v "$t" >/dev/null || fail "$t not found (scripts/setup.sh installs slurm-wlm, munge, ffmpeg, jq)"
 done
 [ -x "$DOAC" ] || fail "$DOAC: not an executable"
@@ -72,7 +72,8 @@ free_port() {
   local p
   for _ in $(seq 100); do
     p=$((20000 + RANDOM % 30000))
-    if [ -z "$(ss -Hltn "sport = :$p")" ] && [ "$p" != "${1:-}" ]; then
+    # Free when nothing answers there (bash's /dev/tcp: no extra package).
+    if ! (exec 3<>"/dev/tcp/127.0.0.1/$p") 2>/dev/null && [ "$p" != "${1:-}" ]; then
       echo "$p"
       return
     fi
