@@ -82,6 +82,18 @@ target_link_libraries(doac_train PRIVATE ${TORCH_LIBRARIES})
 target_precompile_headers(doac_train REUSE_FROM doac_perception)
 doac_library(doac_eval src/eval doac_vehicle doac_sim doac_mission doac_media doac_perception
              doac_core)
+
+# Tests in perception/train build TorchScript fixtures, so they see torch too.
+foreach(t doac_perception_test doac_train_test)
+  if(TARGET ${t})
+    target_link_libraries(${t} PRIVATE ${TORCH_LIBRARIES})
+  endif()
+endforeach()
+
+# Video archives on a cluster: `doac batch` (docs/batch.md).
+doac_library(doac_batch src/batch doac_eval doac_perception doac_media doac_core)
+
+# The operator's live web view, review page and ground-station messages.
 doac_library(doac_ui src/ui doac_mission doac_media doac_mavlink doac_core ${OpenCV_LIBS}
              PkgConfig::HTTPLIB)
 # The operator's web pages (src/ui/web), compiled into doac_ui.
@@ -98,19 +110,14 @@ add_custom_command(
   DEPENDS ${DOAC_WEB_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake VERBATIM)
 target_sources(doac_ui PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/doac_web_assets.cc)
 
-# Tests in perception/train build TorchScript fixtures, so they see torch too.
-foreach(t doac_perception_test doac_train_test)
-  if(TARGET ${t})
-    target_link_libraries(${t} PRIVATE ${TORCH_LIBRARIES})
-  endif()
-endforeach()
-
 # The one CLI: every apps/doac/*.cc registers its own subcommand.
 file(GLOB DOAC_APP_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/doac/*.cc)
 add_executable(doac ${DOAC_APP_SRCS})
-target_link_libraries(doac PRIVATE doac_ui doac_eval doac_train doac_vehicle doac_perception
+target_link_libraries(doac PRIVATE doac_eval doac_train doac_vehicle doac_perception
                       doac_media doac_sim doac_mission doac_mavlink doac_core
                       CLI11::CLI11 ${TORCH_LIBRARIES})
+target_link_libraries(doac PRIVATE doac_batch)
+target_link_libraries(doac PRIVATE doac_ui)
 
 # MAVLink interoperability with node-mavlink (npm, pinned); skipped (77) without node/npm.
 if(DOAC_BUILD_TESTS)
@@ -124,6 +131,11 @@ if(DOAC_BUILD_TESTS)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/ui/browser_test.py $<TARGET_FILE:doac>
                    ${CMAKE_CURRENT_BINARY_DIR}/ui_browser)
   set_tests_properties(ui_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # `doac batch` on a real one-node Slurm it starts itself (never skipped).
+  add_test(NAME slurm_batch
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/slurm/run.sh $<TARGET_FILE:doac>
+                   ${CMAKE_CURRENT_BINARY_DIR}/slurm_batch)
+  set_tests_properties(slurm_batch PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
 endif()
 
 if(DOAC_BUILD_BENCH)

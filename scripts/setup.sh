@@ -15,6 +15,7 @@ PACKAGES=(
   gstreamer1.0-plugins-base gstreamer1.0-plugins-good gstreamer1.0-plugins-ugly
   gstreamer1.0-libav gstreamer1.0-tools
   libcpp-httplib-dev chromium chromium-driver python3-selenium
+  slurm-wlm munge jq
 )
 
 missing=()
