@@ -75,12 +75,22 @@ doac_library(doac_perception src/perception doac_core ${OpenCV_LIBS})
 target_link_libraries(doac_perception PRIVATE ${TORCH_LIBRARIES})
 target_precompile_headers(doac_perception PRIVATE <torch/script.h>)
 doac_library(doac_sim src/sim doac_mission doac_media doac_core ${OpenCV_LIBS})
-doac_library(doac_vehicle src/vehicle doac_sim doac_mavlink doac_core)
+doac_library(doac_vehicle src/vehicle doac_mavlink doac_core)
+# The simulator behind doac's vehicle interfaces (SimVehicle, SimAutopilot,
+# simulated plants); the production vehicle library above never links it.
+doac_library(doac_simlink src/simlink doac_sim doac_vehicle doac_mavlink doac_core)
+# Its MAVLink tests fly the vehicle against the simulated autopilot.
+if(TARGET doac_vehicle_test)
+  target_link_libraries(doac_vehicle_test PRIVATE doac_simlink)
+endif()
 doac_library(doac_train src/train doac_perception doac_core ${OpenCV_LIBS})
 target_link_libraries(doac_train PRIVATE ${TORCH_LIBRARIES})
 target_precompile_headers(doac_train REUSE_FROM doac_perception)
-doac_library(doac_eval src/eval doac_vehicle doac_sim doac_mission doac_media doac_perception
-             doac_core)
+# The one mission loop (replay, simulation, SITL, live flight).
+doac_library(doac_run src/run doac_simlink doac_vehicle doac_sim doac_mission doac_media
+             doac_perception doac_core)
+doac_library(doac_eval src/eval doac_run doac_simlink doac_vehicle doac_sim doac_mission
+             doac_media doac_perception doac_core)
 
 # Tests in perception/train build TorchScript fixtures, so they see torch too.
 foreach(t doac_perception_test doac_train_test)
@@ -92,7 +102,7 @@ endforeach()
 # The one CLI: every apps/doac/*.cc registers its own subcommand.
 file(GLOB DOAC_APP_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/doac/*.cc)
 add_executable(doac ${DOAC_APP_SRCS})
-target_link_libraries(doac PRIVATE doac_eval doac_train doac_vehicle doac_perception
+target_link_libraries(doac PRIVATE doac_eval doac_run doac_simlink doac_train doac_vehicle doac_perception
                       doac_media doac_sim doac_mission doac_mavlink doac_core
                       CLI11::CLI11 ${TORCH_LIBRARIES})
 

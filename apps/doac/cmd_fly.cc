@@ -15,7 +15,7 @@
 #include "apps/doac/command.h"
 #include "core/config.h"
 #include "core/error.h"
-#include "eval/fly.h"
+#include "run/fly.h"
 
 namespace doac::app {
 namespace {

@@ -16,7 +16,7 @@
 #include "eval/sim_mission.h"
 #include "sim/scenario.h"
 #include "sim/world.h"
-#include "vehicle/sim_autopilot.h"
+#include "simlink/sim_autopilot.h"
 
 namespace doac::app {
 namespace {

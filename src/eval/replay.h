@@ -17,6 +17,7 @@
 #include "core/config.h"
 #include "eval/summary.h"
 #include "perception/perceiver.h"
+#include "run/recorded_source.h"  // IsTraceSource
 
 namespace doac {
 
@@ -47,10 +48,8 @@ std::vector<std::string> SelectShard(const std::vector<std::string>& sources, in
 // Parses "K/N"; throws doac::Error naming --shard.
 void ParseShard(const std::string& text, int* k, int* n);
 
-// True when `source` is a perception trace (*.jsonl).
-bool IsTraceSource(const std::string& source);
-
-// Replays one source into `out_dir/name`. Throws doac::Error for bad input.
+// Replays one source into `out_dir/name` through the mission loop
+// (run/mission_loop.h) with no vehicle. Throws doac::Error for bad input.
 ReplayResult ReplayOne(const std::string& source, const std::string& name,
                        const ReplayOptions& opts);
 

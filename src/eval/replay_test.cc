@@ -120,12 +120,15 @@ TEST(Replay, PaperProfileCapturesAtTheHandComputedFrame) {
   for (int f = 1; f <= 18; ++f) {
     EXPECT_EQ(at(f, "frame_idx"), std::to_string(f));
     EXPECT_EQ(at(f, "yaw"), yaw[f]) << "frame " << f;
-    EXPECT_EQ(at(f, "forward"), f >= 12 ? "0.1" : "0") << "frame " << f;
+    // Frame 18 captures: the reference commands nothing on it.
+    EXPECT_EQ(at(f, "forward"), f >= 12 && f < 18 ? "0.1" : "0") << "frame " << f;
     EXPECT_EQ(at(f, "capture"), f == 18 ? "1" : "0") << "frame " << f;
     EXPECT_EQ(at(f, "frame_min"), "1080");
   }
   EXPECT_EQ(at(1, "state"), "ORIENT");
-  EXPECT_EQ(at(1, "bbox_w"), "");
+  EXPECT_EQ(at(1, "bbox_w"), "0");  // no target: 0, as the reference writes it
+  EXPECT_EQ(at(1, "bbox_h"), "0");
+  EXPECT_EQ(at(1, "x1"), "");
   EXPECT_EQ(at(4, "pose_raw"), "front-left");
   EXPECT_EQ(at(8, "pose_smooth"), "front-left");
   EXPECT_EQ(at(9, "pose_smooth"), "left");

@@ -1,12 +1,14 @@
-// Software in the loop: the mission controller flies the simulator through a
-// real UDP MAVLink connection on loopback. The simulated drone is a
-// SimAutopilot (PX4 or ArduPilot conventions); doac's side is the same
-// MavlinkVehicle that flies real aircraft, and every command passes through
-// SafetyLimiter with the link's own heartbeat watchdog.
+// Software in the loop: the mission flies the simulator through a real UDP
+// MAVLink connection on loopback. The simulated drone is a SimAutopilot (PX4
+// or ArduPilot conventions); doac's side is the same MavlinkVehicle that
+// flies real aircraft (simlink/plant.h, SitlPlant).
 //
-// Lockstep: each camera frame the controller's setpoint goes out over UDP,
-// the autopilot receives it, then the world advances one frame, so a mission
-// runs faster than real time yet every command really crossed the socket.
+// Everything else is the in-process simulator's: the same mission loop,
+// simulated camera and perception noise for the same seed, ground-truth
+// observer, files and metrics (eval/sim_mission.h). Lockstep: each camera
+// frame the setpoint goes out over UDP, the autopilot receives it, then the
+// world advances one frame, so a mission runs faster than real time yet
+// every command really crossed the socket.
 //
 //   SimEpisodeResult r = RunSitlMission({cfg, "orbit", 7, ""}, SitlOptions{});
 #ifndef DOAC_EVAL_SITL_H_
@@ -16,6 +18,7 @@
 #include <string>
 
 #include "eval/sim_mission.h"
+#include "simlink/plant.h"  // SitlLinkStats
 
 namespace doac {
 
@@ -25,23 +28,11 @@ struct SitlOptions {
   bool realtime = false;          // pace frames at the camera rate (for watching in a GCS)
 };
 
-// Link statistics of one SITL mission, beside the usual episode result.
-struct SitlLinkStats {
-  uint64_t setpoints_sent = 0;      // by doac
-  uint64_t setpoints_received = 0;  // by the autopilot
-  uint64_t frames_received = 0;     // MAVLink frames doac decoded
-  uint64_t bad_crc = 0;
-  int camera_triggers = 0;    // MAV_CMD_IMAGE_START_CAPTURE / DIGICAM seen by the autopilot
-  int hover_frames = 0;       // frames a watchdog held the drone
-  std::string hover_reasons;  // SafetyFlag names behind those, "|"-joined
-  std::string final_mode;
-};
-
-// Flies one mission over MAVLink. Same configuration, seed and outputs as
-// RunSimEpisode (events.csv, captures/, captures_truth.csv under out_dir).
-// Throws doac::Error when the link cannot be set up or the autopilot refuses
-// control.
-// `make` overrides MakeController(spec.policy, ...) (tests), as in RunSimEpisode.
+// Flies one mission over MAVLink: the same configuration, seed, outputs
+// (events.csv, captures/, safety.csv, captures_truth.csv, trajectory.png under
+// out_dir, plus sitl_link.json) and metrics as RunSimEpisode. Throws
+// doac::Error when the link cannot be set up or the autopilot refuses
+// control. `make` overrides MakeController(spec.policy, ...) (tests).
 SimEpisodeResult RunSitlMission(const SimEpisodeSpec& spec, const SitlOptions& opts = {},
                                 SitlLinkStats* link = nullptr, const ControllerFactory& make = {});
 

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "sim/scenario.h"
 
 namespace doac {
@@ -85,8 +87,8 @@ TEST(Sitl, OrbitProfileFliesOverMavlink) {
 // finds the flank over the link and keeps a picture that ground truth calls
 // usable for re-identification.
 TEST(Sitl, OrbitProfileCapturesUsableImagesOverMavlink) {
-  const Json cfg = SimMissionConfig(Json::object(), sim::LoadScenario("single"),
-                                    {"sim.duration_s=90"});
+  const Json cfg =
+      SimMissionConfig(Json::object(), sim::LoadScenario("single"), {"sim.duration_s=90"});
   int usable = 0;
   for (uint64_t seed = 1; seed <= 3 && usable == 0; ++seed) {
     SitlLinkStats ls;
@@ -96,6 +98,42 @@ TEST(Sitl, OrbitProfileCapturesUsableImagesOverMavlink) {
     EXPECT_EQ(r.metrics.standoff_violations, 0);
   }
   EXPECT_GE(usable, 1);
+}
+
+// Turns its back on the zebra, then reverses into it: the camera never sees
+// the animal it closes in on, so the range estimate cannot stop the drone and
+// ground truth must count the standoff violation, over MAVLink as in process.
+class ReverseIntoAnimal : public Controller {
+ public:
+  ControlOutput Step(const FrameInput& f) override {
+    ControlOutput out;
+    out.state = MissionState::kOrient;
+    if (f.t < M_PI / 0.5) {
+      out.cmd.yaw_rate = 0.5f;
+    } else {
+      out.cmd.forward = -1.5f;
+    }
+    return out;
+  }
+  bool Done() const override { return false; }
+  std::string Name() const override { return "reverse"; }
+};
+
+TEST(Sitl, CountsStandoffViolationsAsTheInProcessSimulatorDoes) {
+  const Json cfg = SimMissionConfig(
+      Json::object(), sim::LoadScenario("single"),
+      {"sim.duration_s=22", "sim.drone.start_distance_m=16", "sim.drone.start_alt_m=6",
+       "sim.species.zebra.flee_rate_per_s=0", "sim.behaviour.walk_rate_per_s=0"});
+  auto make = [] { return std::make_unique<ReverseIntoAnimal>(); };
+  const SimEpisodeResult sim = RunSimEpisode({cfg, "reverse", 1, ""}, make);
+  const SimEpisodeResult sitl = RunSitlMission({cfg, "reverse", 1, ""}, {}, nullptr, make);
+  for (const SimEpisodeResult* r : {&sim, &sitl}) {
+    EXPECT_GE(r->metrics.standoff_violations, 1);
+    // 3-D: the drone flies 6 m up, so it is never nearer than that.
+    EXPECT_LT(r->metrics.min_distance_m, 10);
+    EXPECT_GE(r->metrics.min_distance_m, 5.5);
+  }
+  EXPECT_NEAR(sitl.metrics.min_distance_m, sim.metrics.min_distance_m, 1.0);
 }
 
 TEST(Sitl, ArduPilotConventionsFlyToo) {

@@ -1,5 +1,7 @@
 #include "mission/paper_controller.h"
 
+#include <algorithm>
+
 namespace doac {
 
 PaperController::PaperController(const DetectionFilter& filter, const PaperConfig& cfg)
@@ -36,6 +38,15 @@ float PaperController::OrientYaw(std::optional<Pose> smooth) {
   // front, back, or no pose at all: reverse the scan and take a step.
   scan_ = -scan_;
   return static_cast<float>(scan_) * step;
+}
+
+Box ReferenceCropBox(const Box& b, int width, int height) {
+  if (width <= 0 || height <= 0) return b;
+  // Python's int() truncates toward zero; every value here is >= 0.
+  auto clip = [](float v, int hi) {
+    return static_cast<float>(static_cast<int>(std::max(0.f, std::min(static_cast<float>(hi), v))));
+  };
+  return Box{clip(b.x1, width - 1), clip(b.y1, height - 1), clip(b.x2, width), clip(b.y2, height)};
 }
 
 ControlOutput PaperController::Step(const FrameInput& frame) {
@@ -87,7 +98,7 @@ ControlOutput PaperController::Step(const FrameInput& frame) {
     }
   }
   const Detection& target = cands[idx];
-  prev_target_ = target.box;
+  prev_target_ = ReferenceCropBox(target.box, frame.width, frame.height);
   out.has_target = true;
   out.target_box = target.box;
   out.target_conf = target.conf;
@@ -163,6 +174,7 @@ ControlOutput PaperController::Step(const FrameInput& frame) {
   c.probs = best_.pose ? *best_.pose : PoseProbs{};
   c.frame_idx = best_frame_;
   out.capture = c;
+  out.cmd = Command{};  // the reference stops on the frame it captures
   out.state = MissionState::kCapture;
   out.note = "capture: " + reason;
   state_ = MissionState::kDone;

@@ -15,6 +15,12 @@
 
 namespace doac {
 
+// The box the reference crops and keeps as the previous target for the
+// IoU lock: clipped to the frame with its corners truncated to integer
+// pixels, int(max(0, min(W-1, x1))), int(max(0, min(W, x2))), the same for y.
+// A frame size of 0 leaves the box as it is.
+Box ReferenceCropBox(const Box& box, int width, int height);
+
 class PaperController : public Controller {
  public:
   PaperController(const DetectionFilter& filter, const PaperConfig& cfg);

@@ -91,6 +91,25 @@ TEST_F(PaperTest, LockReleasedBelowThresholdPicksLargest) {
   EXPECT_FLOAT_EQ(o.target_box.cx(), 2000);
 }
 
+// The reference keeps the crop box as the previous target: clipped, its
+// corners truncated to integer pixels. Against the float box the shifted
+// candidate overlaps by 1 px of 3 (IoU 0.33, locked); against the truncated
+// box [10, 12] only by 0.1 px (IoU 0.03), so the lock is released and the
+// largest box wins.
+TEST_F(PaperTest, LockComparesWithTheTruncatedCropBox) {
+  c_->Step(Frame(1, {Det(Box{10.9f, 0, 12.9f, 50}, Pose::kLeft)}));
+  const ControlOutput o = c_->Step(Frame(
+      2, {Det(Box{11.9f, 0, 13.9f, 50}, Pose::kLeft), Det(Box{100, 0, 104, 50}, Pose::kLeft)}));
+  EXPECT_FLOAT_EQ(o.target_box.x1, 100);
+  // Off the frame's edges: x1 at most W-1, x2 at most W, nothing below 0.
+  const Box b = ReferenceCropBox(Box{-5.5f, 2.7f, 700.2f, 481.f}, 640, 480);
+  EXPECT_FLOAT_EQ(b.x1, 0);
+  EXPECT_FLOAT_EQ(b.y1, 2);
+  EXPECT_FLOAT_EQ(b.x2, 640);
+  EXPECT_FLOAT_EQ(b.y2, 480);
+  EXPECT_FLOAT_EQ(ReferenceCropBox(Box{700, 500, 800, 600}, 640, 480).x1, 639);
+}
+
 TEST_F(PaperTest, LockPicksHighestIoU) {
   c_->Step(Frame(1, {Det(BoxAt(500, 500, 100, 100), Pose::kLeft)}));
   const ControlOutput o = c_->Step(Frame(2, {Det(BoxAt(530, 500, 100, 100), Pose::kLeft),
@@ -272,7 +291,10 @@ TEST_F(PaperTest, RatioThresholdCaptureStopsTheMission) {
   EXPECT_EQ(o.capture->frame_idx, idx_);
   EXPECT_EQ(o.capture->pose, Pose::kLeft);
   EXPECT_FLOAT_EQ(o.capture->conf, 0.9f);
-  EXPECT_FLOAT_EQ(o.cmd.forward, 0.10f);
+  // The reference commands nothing on the frame it captures.
+  EXPECT_FLOAT_EQ(o.cmd.forward, 0.f);
+  EXPECT_FLOAT_EQ(o.cmd.yaw_rate, 0.f);
+  EXPECT_TRUE(o.cmd.IsZero());
   EXPECT_TRUE(c_->Done());
   const ControlOutput after = One(Pose::kLeft, 400, 400);
   EXPECT_EQ(after.state, MissionState::kDone);

@@ -11,7 +11,9 @@ cv::Point ToPt(const Eigen::Vector2d& p) {
   return cv::Point(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y())));
 }
 
-// Projects a polygon of NED points; false if any point is behind the camera.
+// Projects a polygon of NED points; false (nothing is drawn) if any point is
+// at or behind the camera (Camera::Project's near plane) or projects absurdly
+// far outside the frame.
 bool ProjectAll(const Camera& cam, const DroneState& d, const std::vector<Eigen::Vector3d>& pts,
                 std::vector<cv::Point>* out) {
   out->clear();
@@ -23,6 +25,10 @@ bool ProjectAll(const Camera& cam, const DroneState& d, const std::vector<Eigen:
   }
   return true;
 }
+
+// The largest line thickness or radius drawn: a quarter of the frame's
+// smaller side, far below OpenCV's limit of 32767.
+int MaxThickness(const cv::Mat& img) { return std::max(2, std::min(img.cols, img.rows) / 4); }
 
 void FillHull(cv::Mat& img, const std::vector<cv::Point>& pts, const cv::Scalar& colour) {
   if (pts.size() < 3) return;
@@ -85,11 +91,17 @@ void DrawAnimal(cv::Mat& img, const Camera& cam, const DroneState& d, const Anim
   const Eigen::Vector3d head =
       base + 0.6 * L * fw + Eigen::Vector3d(0, 0, -(giraffe ? 1.0 : 0.95) * H);
   if (ProjectAll(cam, d, {shoulder, head}, &pts)) {
+    // The head's radius in pixels: 12 % of the height seen at the head. A
+    // head right in front of the lens would be enormous (OpenCV aborts on a
+    // thickness above 32767), so it is bounded by the frame.
     Eigen::Vector2d c0, c1;
-    cam.Project(d, head, &c0);
-    cam.Project(d, head + Eigen::Vector3d(0, 0, -0.12 * H), &c1);
-    const int r = std::max(2, static_cast<int>((c1 - c0).norm()));
-    cv::line(img, pts[0], pts[1], body, std::max(2, r), cv::LINE_AA);
+    double r_px = 2;
+    if (cam.Project(d, head, &c0) && cam.Project(d, head + Eigen::Vector3d(0, 0, -0.12 * H), &c1)) {
+      r_px = (c1 - c0).norm();
+    }
+    const int r = static_cast<int>(
+        std::clamp(std::isfinite(r_px) ? r_px : 2.0, 2.0, static_cast<double>(MaxThickness(img))));
+    cv::line(img, pts[0], pts[1], body, r, cv::LINE_AA);
     cv::circle(img, pts[1], r, body, cv::FILLED, cv::LINE_AA);
     cv::circle(img, pts[1], std::max(1, r / 3), mark, cv::FILLED, cv::LINE_AA);
   }

@@ -9,8 +9,8 @@
 
 #include "core/error.h"
 #include "mavlink/messages.h"
+#include "simlink/sim_autopilot.h"
 #include "vehicle/safety.h"
-#include "vehicle/sim_autopilot.h"
 
 namespace doac {
 namespace {

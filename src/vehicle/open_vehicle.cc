@@ -1,19 +1,42 @@
+#include <map>
+#include <mutex>
 #include <string>
 
 #include "core/error.h"
-#include "sim/scenario.h"
 #include "vehicle/mavlink_vehicle.h"
-#include "vehicle/sim_vehicle.h"
 #include "vehicle/vehicle.h"
+#include "vehicle/vehicle_registry.h"
 
 namespace doac {
+namespace {
+
+std::mutex& RegistryMutex() {
+  static std::mutex mu;
+  return mu;
+}
+
+std::map<std::string, VehicleFactory>& Registry() {
+  static std::map<std::string, VehicleFactory> r;
+  return r;
+}
+
+}  // namespace
+
+void RegisterVehicleFactory(const std::string& url, VehicleFactory make) {
+  std::lock_guard<std::mutex> lock(RegistryMutex());
+  Registry()[url] = std::move(make);
+}
 
 std::unique_ptr<Vehicle> OpenVehicle(const std::string& url, const Json& config) {
+  VehicleFactory registered;
+  {
+    std::lock_guard<std::mutex> lock(RegistryMutex());
+    const auto it = Registry().find(url);
+    if (it != Registry().end()) registered = it->second;
+  }
+  if (registered) return registered(config);
   if (url == "sim") {
-    const Json& sim = GetSection(config, "sim", "");
-    const int seed = GetInt(sim, "seed", 1, "sim");
-    return std::make_unique<SimVehicle>(sim::WorldConfigFromConfig(config),
-                                        static_cast<uint64_t>(seed));
+    throw Error("--vehicle sim: this program was built without the simulator (src/simlink)");
   }
   const std::string prefix = "mavlink:";
   if (url.rfind(prefix, 0) == 0) {

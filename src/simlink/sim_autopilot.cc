@@ -1,4 +1,4 @@
-#include "vehicle/sim_autopilot.h"
+#include "simlink/sim_autopilot.h"
 
 #include <chrono>
 #include <cmath>

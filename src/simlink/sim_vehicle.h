@@ -2,8 +2,8 @@
 // in real time on a background thread, flying the newest setpoint. It keeps
 // the same conventions as a real link (a setpoint older than
 // `setpoint_timeout_s` becomes a hover) but never loses its "heartbeat".
-#ifndef DOAC_VEHICLE_SIM_VEHICLE_H_
-#define DOAC_VEHICLE_SIM_VEHICLE_H_
+#ifndef DOAC_SIMLINK_SIM_VEHICLE_H_
+#define DOAC_SIMLINK_SIM_VEHICLE_H_
 
 #include <atomic>
 #include <memory>
@@ -48,6 +48,10 @@ class SimVehicle : public Vehicle {
   std::thread thread_;
 };
 
+// Registers SimVehicle as OpenVehicle("sim", config) (vehicle_registry.h):
+// the world of `config` (sim section, seed sim.seed). Idempotent.
+void RegisterSimVehicle();
+
 }  // namespace doac
 
-#endif  // DOAC_VEHICLE_SIM_VEHICLE_H_
+#endif  // DOAC_SIMLINK_SIM_VEHICLE_H_

@@ -1,9 +1,10 @@
 // The live pipeline end to end: a video file played in real time, a real
 // TorchScript detector, the MAVLink vehicle flying the simulated autopilot
 // over loopback UDP.
-#include "eval/fly.h"
+#include "run/fly.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -15,13 +16,14 @@
 #include "core/error.h"
 #include "perception/fixture_models.h"
 #include "sim/world.h"
+#include "simlink/sim_autopilot.h"
 #include "vehicle/mavlink_vehicle.h"
-#include "vehicle/sim_autopilot.h"
 
 namespace doac {
 namespace {
 
-const std::string kDir = std::string(DOAC_BINARY_DIR) + "/fly_test";
+// Per process: ctest runs each test as its own process, in parallel.
+const std::string kDir = ::testing::TempDir() + "/doac_fly_" + std::to_string(::getpid());
 
 // A short video of a red "animal" growing on green ground.
 std::string TestVideo(int frames) {
@@ -164,14 +166,32 @@ TEST(Fly, AbortHoversAndPausesTheMission) {
   EXPECT_EQ(std::count(events.begin(), events.end(), '\n'), 1);
 }
 
+// The message names what is wrong, so each check fails for its own reason.
+std::string ErrorOf(const FlyOptions& o) {
+  try {
+    RunFly(o);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(Fly, BadInputIsAnError) {
   FlyOptions o;
   o.video = kDir + "/missing.mp4";
-  o.perception.detector_path = kDir + "/missing.pt";
+  o.perception.detector_path = TestDetector();
   o.out_dir = kDir + "/bad";
-  EXPECT_THROW(RunFly(o), Error);
-  o.control_hz = 1;
-  EXPECT_THROW(RunFly(o), Error);
+  EXPECT_NE(ErrorOf(o).find("missing.mp4"), std::string::npos) << ErrorOf(o);
+  // Everything else valid: only the rate is wrong.
+  Autopilot ap;
+  FlyOptions r = Options(&ap, "bad_rate");
+  for (double hz : {1.0, 500.0}) {
+    r.control_hz = hz;
+    EXPECT_NE(ErrorOf(r).find("--rate"), std::string::npos) << hz << ": " << ErrorOf(r);
+  }
+  r.control_hz = 30;
+  r.profile = "nonsense";
+  EXPECT_NE(ErrorOf(r).find("nonsense"), std::string::npos) << ErrorOf(r);
 }
 
 TEST(Fly, Percentiles) {

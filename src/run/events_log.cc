@@ -1,4 +1,4 @@
-#include "eval/events_log.h"
+#include "run/events_log.h"
 
 #include <cstdio>
 
@@ -39,7 +39,7 @@ std::string EventsCsvRow(const FrameInput& f, const ControlOutput& o, double lat
     s += ',';
     Num(&s, b.min_side());
   } else {
-    s += ",,";
+    s += "0,0,";  // the reference writes bbox_w and bbox_h as 0 without a target
   }
   s += ',';
   s += std::to_string(f.width < f.height ? f.width : f.height);

@@ -1,7 +1,10 @@
-#include "vehicle/sim_vehicle.h"
+#include "simlink/sim_vehicle.h"
 
 #include <chrono>
 #include <cmath>
+
+#include "sim/scenario.h"
+#include "vehicle/vehicle_registry.h"
 
 namespace doac {
 namespace {
@@ -119,6 +122,15 @@ bool SimVehicle::ReturnToLaunch() {
 double SimVehicle::Now() {
   std::lock_guard<std::mutex> lock(mu_);
   return world_.t();
+}
+
+void RegisterSimVehicle() {
+  RegisterVehicleFactory("sim", [](const Json& config) -> std::unique_ptr<Vehicle> {
+    const Json& sim = GetSection(config, "sim", "");
+    const int seed = GetInt(sim, "seed", 1, "sim");
+    return std::make_unique<SimVehicle>(sim::WorldConfigFromConfig(config),
+                                        static_cast<uint64_t>(seed));
+  });
 }
 
 }  // namespace doac

@@ -1,19 +1,15 @@
-// Live flight: video in, commands out, at camera rate (`doac fly`).
+// Live flight: video in, commands out, at camera rate (`doac fly`). The
+// mission runs through the one mission loop (run/mission_loop.h) with a
+// LiveSource (run/live_source.h: newest frame only, telemetry stamped at
+// frame arrival) and the vehicle behind the command path (range estimate,
+// SafetyLimiter with its watchdogs: stale perception, lost heartbeat, abort,
+// battery). Capture files are written off the control thread.
 //
-//   capture thread     newest frame only (older unprocessed ones are dropped
-//                      and counted); stamps each frame's arrival time
-//   perception thread  detector on every frame it gets, pose on the targets
-//   control thread     fixed rate: controller on each new perception result,
-//                      SafetyLimiter on every command (watchdogs: stale
-//                      perception, lost heartbeat, abort, battery), then the
-//                      vehicle; logs frame-arrival -> command latency
-//   writer             CaptureWriter in async mode; events.csv line by line
-//
-// Outputs under out_dir: events.csv (with latency_ms), latency.csv
-// (frame_idx, arrival_s, perceived_ms, command_ms, dropped_before),
-// captures/, safety.csv (every change the limiter made), fly_summary.json.
-#ifndef DOAC_EVAL_FLY_H_
-#define DOAC_EVAL_FLY_H_
+// Outputs under out_dir: events.csv, captures/ and safety.csv (as every
+// mission writes them), latency.csv (frame_idx, arrival_s, perceived_ms,
+// command_ms, dropped_before) and fly_summary.json.
+#ifndef DOAC_RUN_FLY_H_
+#define DOAC_RUN_FLY_H_
 
 #include <atomic>
 #include <functional>
@@ -27,7 +23,7 @@
 namespace doac {
 
 struct FlyOptions {
-  std::string vehicle_url = "sim";  // OpenVehicle URL
+  std::string vehicle_url = "sim";  // OpenVehicle URL ("sim": simlink's SimVehicle)
   std::string video;                // rtsp://..., camera index, or a file (played in real time)
   PerceptionOptions perception;
   std::string profile = "orbit";  // mission profile
@@ -38,6 +34,7 @@ struct FlyOptions {
   double max_seconds = 0;                    // > 0: stop after this long
   bool status_line = false;                  // live status on stderr (a terminal)
   double budget_ms = 33;                     // per-frame latency budget the summary compares with
+  size_t image_history = 90;                 // perceived frames kept for captures of earlier frames
   const std::atomic<bool>* stop = nullptr;   // set by SIGINT / SIGTERM
   const std::atomic<bool>* abort = nullptr;  // operator abort: hover, mission paused
   // Test hooks: supply the vehicle / perceiver instead of opening them.
@@ -71,4 +68,4 @@ double LatencyPercentile(std::vector<double> v, double pct);
 
 }  // namespace doac
 
-#endif  // DOAC_EVAL_FLY_H_
+#endif  // DOAC_RUN_FLY_H_

@@ -1,7 +1,7 @@
 // RTSP input, as from a Parrot Anafi (rtsp://192.168.53.1/live): ffmpeg
 // serves a test video on 127.0.0.1 and the media video source reads it back
-// in latest-only mode, the way `doac fly` opens live streams. Skips when
-// ffmpeg is missing or cannot serve RTSP here.
+// in latest-only mode, the way `doac fly` opens live streams. Skips only when
+// ffmpeg is not installed; a server that does not come up fails the test.
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <signal.h>
@@ -35,7 +35,7 @@ int FreeTcpPort() {
 
 TEST(FlyRtsp, ReadsAStreamServedOnLoopback) {
   if (::system("command -v ffmpeg >/dev/null 2>&1") != 0) GTEST_SKIP() << "ffmpeg not installed";
-  const std::string dir = std::string(DOAC_BINARY_DIR) + "/fly_rtsp_test";
+  const std::string dir = ::testing::TempDir() + "/doac_fly_rtsp_" + std::to_string(::getpid());
   MakeDirs(dir);
   const std::string video = dir + "/clip.avi";
   {
@@ -93,7 +93,9 @@ TEST(FlyRtsp, ReadsAStreamServedOnLoopback) {
   if (!src) {
     ::kill(pid, SIGTERM);
     ::waitpid(pid, nullptr, 0);
-    GTEST_SKIP() << "RTSP server did not come up: " << last_error;
+    // ffmpeg is here, so a server that never comes up is a failure, not a skip.
+    FAIL() << "RTSP server did not come up: " << last_error << "\n"
+           << ReadFile(dir + "/ffmpeg.log");
   }
   EXPECT_TRUE(src->live());
   VideoFrame f;

@@ -8,8 +8,8 @@
 //
 // Time is the world's: Step(dt) advances it, so a test can run it in lockstep
 // faster than real time, and Run() paces it against the wall clock.
-#ifndef DOAC_VEHICLE_SIM_AUTOPILOT_H_
-#define DOAC_VEHICLE_SIM_AUTOPILOT_H_
+#ifndef DOAC_SIMLINK_SIM_AUTOPILOT_H_
+#define DOAC_SIMLINK_SIM_AUTOPILOT_H_
 
 #include <atomic>
 #include <cstdint>
@@ -98,4 +98,4 @@ std::string CheckFlavour(const std::string& flavour);
 
 }  // namespace doac
 
-#endif  // DOAC_VEHICLE_SIM_AUTOPILOT_H_
+#endif  // DOAC_SIMLINK_SIM_AUTOPILOT_H_

@@ -1,0 +1,191 @@
+#include "run/fly.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "media/video_source.h"
+#include "mission/controller.h"
+#include "run/live_source.h"
+#include "run/mission_loop.h"
+#include "simlink/sim_vehicle.h"
+
+namespace doac {
+namespace {
+
+std::string Fixed(double v, int prec) {
+  char b[48];
+  std::snprintf(b, sizeof b, "%.*f", prec, v);
+  return b;
+}
+
+// latency.csv and the live status line.
+class FlightLog : public MissionObserver {
+ public:
+  FlightLog(const FlyOptions& o, LiveSource* src, Vehicle* v, double t0)
+      : opts_(o),
+        src_(src),
+        vehicle_(v),
+        t0_(t0),
+        latency_(o.out_dir + "/latency.csv",
+                 "frame_idx,arrival_s,perceived_ms,command_ms,dropped_before") {}
+
+  void OnFrame(const FrameEvent& e) override {
+    const double sent = MonotonicSeconds();
+    if (const Observation* p = e.observation) {
+      const double ms = 1000.0 * (sent - p->available_s);
+      latency_.WriteLine(std::to_string(p->frame.frame_idx) + "," + Fixed(p->available_s - t0_, 4) +
+                         "," + Fixed(1000.0 * (p->perceived_s - p->available_s), 2) + "," +
+                         Fixed(ms, 2) + "," + std::to_string(p->dropped_before));
+      lat_.push_back(ms);
+    }
+    if (const ControlOutput* out = e.output) {
+      status_ = std::string(StateName(out->state)) +
+                (out->has_target
+                     ? " target " + Fixed(out->target_box.w(), 0) + "x" +
+                           Fixed(out->target_box.h(), 0) + " conf " + Fixed(out->target_conf, 2)
+                     : " no target") +
+                (out->pose_smooth ? std::string(" pose ") + PoseName(*out->pose_smooth) : "");
+    }
+    if (opts_.status_line && e.now_s >= next_status_) {
+      next_status_ = e.now_s + 0.25;
+      const VehicleStatus vs = vehicle_->GetStatus();
+      const std::string flags = e.sent ? e.sent->Describe() : "";
+      std::fprintf(stderr, "\r\033[K%s | lat p50 %s ms | drop %lld | link %s %s%s%s",
+                   status_.c_str(), Fixed(LatencyPercentile(lat_, 50), 1).c_str(),
+                   static_cast<long long>(src_->frames_dropped()), vs.connected ? "ok" : "LOST",
+                   vs.mode.c_str(), flags.empty() ? "" : " | ", flags.c_str());
+      std::fflush(stderr);
+    }
+  }
+  void OnEnd(const MissionResult&) override {
+    if (opts_.status_line) std::fprintf(stderr, "\n");
+    latency_.Close();
+  }
+
+ private:
+  const FlyOptions& opts_;
+  LiveSource* src_;
+  Vehicle* vehicle_;
+  double t0_;
+  LineWriter latency_;
+  std::vector<double> lat_;
+  std::string status_;
+  double next_status_ = 0;
+};
+
+}  // namespace
+
+double LatencyPercentile(std::vector<double> v, double pct) {
+  if (v.empty()) return -1;
+  std::sort(v.begin(), v.end());
+  const double pos = pct / 100.0 * static_cast<double>(v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(pos));
+  const size_t hi = std::min(v.size() - 1, lo + 1);
+  return v[lo] + (v[hi] - v[lo]) * (pos - static_cast<double>(lo));
+}
+
+Json FlySummary::ToJson() const {
+  return Json{{"frames_in", frames_in},
+              {"frames_dropped", frames_dropped},
+              {"frames_processed", frames_processed},
+              {"commands", commands},
+              {"hover_commands", hover_commands},
+              {"captures", captures},
+              {"latency_p50_ms", latency_p50_ms},
+              {"latency_p99_ms", latency_p99_ms},
+              {"latency_max_ms", latency_max_ms},
+              {"perception_p50_ms", perception_p50_ms},
+              {"over_budget_frac", over_budget_frac},
+              {"seconds", seconds},
+              {"end_reason", end_reason},
+              {"watchdogs", watchdogs}};
+}
+
+FlySummary RunFly(const FlyOptions& opts) {
+  if (!(opts.control_hz >= 10 && opts.control_hz <= 200)) {
+    throw Error("--rate: control rate must be 10..200 Hz");
+  }
+  // Open everything that can fail on bad input before anything flies.
+  std::unique_ptr<Controller> first = MakeController(opts.profile, opts.config);
+  const CommandPathConfig path = CommandPathFromConfig(opts.config);
+  VideoSourceOptions vo;
+  vo.realtime = true;  // a file plays at its own frame rate
+  // Live streams: never queue stale video. A file must not run ahead while
+  // the vehicle is handed over, so it is read on demand (the capture thread
+  // keeps only the newest frame either way).
+  vo.latest_only = ::access(opts.video.c_str(), F_OK) != 0;
+  std::unique_ptr<VideoSource> video = OpenVideoSource(opts.video, vo);
+  std::unique_ptr<Perceiver> perceiver =
+      opts.make_perceiver ? opts.make_perceiver() : MakePerceiver(opts.perception);
+  RegisterSimVehicle();  // --vehicle sim
+  std::unique_ptr<Vehicle> vehicle =
+      opts.make_vehicle ? opts.make_vehicle() : OpenVehicle(opts.vehicle_url, opts.config);
+  MakeDirs(opts.out_dir);
+
+  if (opts.takeoff_alt_m > 0 && !vehicle->Takeoff(opts.takeoff_alt_m)) {
+    throw Error("--takeoff: the vehicle refused (mode, arming or climb)");
+  }
+
+  Vehicle* v = vehicle.get();
+  LiveSourceConfig lc;
+  lc.control_hz = opts.control_hz;
+  lc.image_history = opts.image_history;
+  LiveSource source(
+      std::move(video), std::move(perceiver), [v] { return v->GetTelemetry(); }, lc);
+  const double t0 = source.Now();
+  FlightLog log(opts, &source, v, t0);
+
+  MissionLoopOptions lo;
+  lo.make_controller = [&]() -> std::unique_ptr<Controller> {
+    if (first) return std::move(first);
+    return MakeController(opts.profile, opts.config);
+  };
+  lo.vehicle = v;
+  lo.command_path = path;
+  lo.when_done = WhenDone::kStop;
+  lo.out_dir = opts.out_dir;
+  lo.async_captures = true;
+  lo.capture.source = opts.video;
+  lo.capture.config_digest = ConfigDigest(opts.config);
+  lo.max_seconds = opts.max_seconds;
+  lo.stop = opts.stop;
+  lo.abort = opts.abort;
+  lo.observers.push_back(&log);
+  const MissionResult r = RunMission(&source, lo);
+  source.Stop();
+
+  FlySummary sum;
+  sum.end_reason = r.end_reason;
+  sum.frames_in = source.frames_in();
+  sum.frames_dropped = source.frames_dropped();
+  sum.frames_processed = r.frames_perceived;
+  sum.commands = r.commands;
+  sum.hover_commands = r.hover_commands;
+  sum.captures = static_cast<int>(r.captures.size());
+  sum.latency_p50_ms = LatencyPercentile(r.latency_ms, 50);
+  sum.latency_p99_ms = LatencyPercentile(r.latency_ms, 99);
+  sum.latency_max_ms =
+      r.latency_ms.empty() ? -1 : *std::max_element(r.latency_ms.begin(), r.latency_ms.end());
+  sum.perception_p50_ms = LatencyPercentile(r.perception_ms, 50);
+  if (!r.latency_ms.empty()) {
+    sum.over_budget_frac =
+        static_cast<double>(std::count_if(r.latency_ms.begin(), r.latency_ms.end(),
+                                          [&](double ms) { return ms > opts.budget_ms; })) /
+        static_cast<double>(r.latency_ms.size());
+  }
+  sum.seconds = r.seconds;
+  SafetyResult names;
+  names.flags = r.flags_seen;
+  sum.watchdogs = names.Describe();
+  const std::string err = source.error();
+  if (!err.empty()) throw Error("perception: " + err);
+  WriteFileAtomic(opts.out_dir + "/fly_summary.json", sum.ToJson().dump(2) + "\n");
+  return sum;
+}
+
+}  // namespace doac

@@ -1,0 +1,77 @@
+// Live video as a frame source (`doac fly`):
+//
+//   capture thread     newest frame only (older unprocessed ones are dropped
+//                      and counted); stamps each frame with its arrival time
+//                      and the vehicle's telemetry at that moment
+//   perception thread  detector on every frame it gets, pose on the targets
+//   Next()             one tick of the control rate, or earlier when a new
+//                      perception result arrives: the command for a frame
+//                      must not wait for the clock
+//
+// The images of the last `image_history` perceived frames are kept for
+// captures that name an earlier frame.
+#ifndef DOAC_RUN_LIVE_SOURCE_H_
+#define DOAC_RUN_LIVE_SOURCE_H_
+
+#include <atomic>
+#include <chrono>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "media/video_source.h"
+#include "perception/perceiver.h"
+#include "run/frame_source.h"
+
+namespace doac {
+
+struct LiveSourceConfig {
+  double control_hz = 30;     // tick rate
+  size_t image_history = 90;  // perceived frames whose images are kept
+};
+
+class LiveSource : public FrameSource {
+ public:
+  // Starts the threads. `telemetry` is called on the capture thread at each
+  // frame's arrival (thread-safe, non-blocking: Vehicle::GetTelemetry).
+  LiveSource(std::unique_ptr<VideoSource> video, std::unique_ptr<Perceiver> perceiver,
+             std::function<Telemetry()> telemetry, const LiveSourceConfig& cfg);
+  // Stops and joins the threads.
+  ~LiveSource() override;
+
+  bool Next(std::optional<Observation>* obs) override;
+  double Now() override;
+  cv::Mat ImageOf(int64_t frame_idx) override;
+  std::vector<std::string> ClassNames() const override { return perceiver_->DetClasses(); }
+  std::string EndReason() const override { return "video_end"; }
+
+  // Stops the threads (idempotent); Next() then ends.
+  void Stop();
+  int64_t frames_in() const { return frames_in_; }
+  // Frames skipped because perception was busy, plus the stream's own drops.
+  int64_t frames_dropped() const;
+  // The perception error that ended the source, "" when none.
+  std::string error() const;
+
+ private:
+  class Mailboxes;
+  std::unique_ptr<VideoSource> video_;
+  std::unique_ptr<Perceiver> perceiver_;
+  std::function<Telemetry()> telemetry_;
+  LiveSourceConfig cfg_;
+  std::unique_ptr<Mailboxes> box_;
+  std::atomic<bool> quit_{false}, video_ended_{false}, perception_done_{false};
+  std::atomic<bool> perception_failed_{false};
+  std::string perception_error_;
+  std::atomic<int64_t> frames_in_{0}, dropped_{0};
+  std::thread capture_, perception_;
+  bool first_ = true;
+  std::chrono::steady_clock::time_point next_;
+  std::deque<std::pair<int64_t, cv::Mat>> images_;
+};
+
+}  // namespace doac
+
+#endif  // DOAC_RUN_LIVE_SOURCE_H_

@@ -1,0 +1,230 @@
+#include "run/mission_loop.h"
+
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <mutex>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "run/events_log.h"
+
+namespace doac {
+namespace {
+
+void DefaultLog(const std::string& line) {
+  static std::mutex mu;
+  std::lock_guard<std::mutex> lock(mu);
+  std::fprintf(stderr, "%s\n", line.c_str());
+}
+
+std::string Fixed(double v, int prec) {
+  char b[48];
+  std::snprintf(b, sizeof b, "%.*f", prec, v);
+  return b;
+}
+
+bool Set(const std::atomic<bool>* f) { return f && f->load(); }
+
+// The files of one mission; none at all without out_dir.
+struct Outputs {
+  std::unique_ptr<EventsLog> events;
+  std::unique_ptr<CaptureWriter> captures;
+  std::unique_ptr<LineWriter> safety;
+
+  Outputs(const MissionLoopOptions& o) {
+    if (o.out_dir.empty()) return;
+    MakeDirs(o.out_dir);
+    const std::filesystem::path dir(o.out_dir);
+    events = std::make_unique<EventsLog>((dir / "events.csv").string());
+    CaptureWriterOptions wo;
+    wo.dir = (dir / "captures").string();
+    wo.async = o.async_captures;
+    captures = std::make_unique<CaptureWriter>(wo);
+    if (o.vehicle) {
+      safety = std::make_unique<LineWriter>(
+          (dir / "safety.csv").string(), "t_s,frame_idx,flags,forward,lateral,vertical,yaw_rate");
+    }
+  }
+  void Close() {
+    if (captures) captures->Flush();
+    if (events) events->Close();
+    if (safety) safety->Close();
+  }
+};
+
+}  // namespace
+
+MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in) {
+  MissionLoopOptions opts = opts_in;
+  if (!opts.log) opts.log = DefaultLog;
+  if (!opts.make_controller) throw Error("mission: no controller");
+  std::unique_ptr<Controller> ctl = opts.make_controller();
+  Vehicle* vehicle = opts.vehicle;
+  const CommandPath path(opts.command_path);
+  const SafetyConfig& safety = path.limiter().config();
+  Outputs files(opts);
+  CaptureContext ctx = opts.capture;
+  ctx.profile = ctl->Name();
+  if (ctx.class_names.empty()) ctx.class_names = source->ClassNames();
+
+  MissionResult res;
+  const double t0 = source->Now();
+  double last_perception_s = t0;     // grace at start: the first frame is on its way
+  std::deque<FrameInput> history;    // frames the controller saw, newest last
+  std::optional<FrameInput> newest;  // the newest perceived frame (for ranging)
+  std::optional<Observation> obs;
+  Command held;  // the newest command, held between perceived frames
+  bool finished = false, battery_handled = false;
+
+  try {
+    while (true) {
+      if (Set(opts.stop)) {
+        res.end_reason = "signal";
+        break;
+      }
+      if (opts.max_seconds > 0 && source->Now() - t0 >= opts.max_seconds) {
+        res.end_reason = "max_seconds";
+        break;
+      }
+      if (!source->Next(&obs)) {
+        res.end_reason = source->EndReason();
+        break;
+      }
+      ++res.ticks;
+      const double now = source->Now();
+      FrameEvent ev;
+      ev.tick = res.ticks;
+      ev.now_s = now;
+      if (obs) {
+        ++res.frames_perceived;
+        last_perception_s = obs->perceived_s;
+        res.perception_ms.push_back(1000.0 * (obs->perceived_s - obs->available_s));
+        newest = obs->frame;
+        ev.observation = &*obs;
+      }
+
+      // The vehicle's side of this tick. The heartbeat's age is taken on the
+      // vehicle's own clock and moved to the loop clock.
+      GuardInputs g;
+      g.now_s = now;
+      g.abort = Set(opts.abort);
+      g.last_perception_s = last_perception_s;
+      bool paused = g.abort;
+      if (vehicle) {
+        const VehicleStatus vs = vehicle->GetStatus();
+        g.telemetry = vehicle->GetTelemetry();
+        g.last_heartbeat_s =
+            vs.last_heartbeat_s < 0 ? -1e9 : now - (vehicle->Now() - vs.last_heartbeat_s);
+        paused = paused || now - g.last_heartbeat_s > safety.heartbeat_timeout_s;
+      } else if (obs && obs->frame.telemetry) {
+        g.telemetry = *obs->frame.telemetry;
+      }
+      ev.telemetry = g.telemetry;
+
+      // The controller, on a new frame while the mission runs.
+      ControlOutput out;
+      bool stepped = false;
+      if (obs && !paused && !finished) {
+        out = ctl->Step(obs->frame);
+        held = out.cmd;
+        stepped = true;
+        ++res.frames;
+        res.last_frame_idx = obs->frame.frame_idx;
+        history.push_back(obs->frame);
+        if (history.size() > opts.history_frames) history.pop_front();
+        ev.output = &out;
+      }
+
+      // The command path.
+      SafetyResult sr;
+      if (vehicle) {
+        g.frame = newest ? &*newest : nullptr;
+        sr = path.Guard(paused || finished ? Command{} : held, g, vehicle);
+        ++res.commands;
+        if (sr.hover) ++res.hover_commands;
+        if (sr.flags != kSafeOk && !(sr.flags & kStalePerception)) ++res.limited_ticks;
+        res.flags_seen |= sr.flags;
+        ev.sent = &sr;
+        if (sr.flags && files.safety) {
+          files.safety->WriteLine(
+              Fixed(now - t0, 3) + "," + std::to_string(obs ? obs->frame.frame_idx : 0) + "," +
+              sr.Describe() + "," + Fixed(sr.cmd.forward, 3) + "," + Fixed(sr.cmd.lateral, 3) +
+              "," + Fixed(sr.cmd.vertical, 3) + "," + Fixed(sr.cmd.yaw_rate, 3));
+        }
+      }
+
+      if (stepped) {
+        // Exposure (arrival) to command sent, on the loop clock.
+        ev.latency_ms = 1000.0 * (source->Now() - obs->available_s);
+        res.latency_ms.push_back(ev.latency_ms);
+        if (files.events) files.events->Write(obs->frame, out, ev.latency_ms);
+        if (out.capture) {
+          if (vehicle) vehicle->TriggerCamera();
+          MissionCapture c;
+          c.decision = *out.capture;
+          c.fired_at = obs->frame.frame_idx;
+          const int64_t idx = c.decision.frame_idx > 0 ? c.decision.frame_idx : c.fired_at;
+          const FrameInput* shot = nullptr;
+          for (auto it = history.rbegin(); it != history.rend(); ++it) {
+            if (it->frame_idx == idx) {
+              shot = &*it;
+              break;
+            }
+          }
+          if (!shot) {
+            opts.log("capture at frame " + std::to_string(c.fired_at) + " names frame " +
+                     std::to_string(idx) + ", no longer held; recorded from the current frame");
+            shot = &history.back();
+          }
+          c.record = BuildCaptureRecord(c.decision, *shot, ctx);
+          if (files.captures) {
+            cv::Mat image;
+            if (opts.write_images) {
+              image = shot->frame_idx == obs->frame.frame_idx && !obs->image.empty()
+                          ? obs->image
+                          : source->ImageOf(shot->frame_idx);
+            }
+            c.files = files.captures->Write(c.record, image);
+          }
+          res.captures.push_back(c);
+          for (MissionObserver* o : opts.observers) o->OnCapture(res.captures.back());
+        }
+      }
+      for (MissionObserver* o : opts.observers) o->OnFrame(ev);
+
+      if (vehicle && (sr.flags & kBatteryLow) && !battery_handled) {
+        battery_handled = true;
+        const std::string& act = safety.battery_action;
+        if (act == "return") vehicle->ReturnToLaunch();
+        if (act == "land") vehicle->Land();
+        if (act != "hover") {
+          res.end_reason = "battery";
+          break;
+        }
+      }
+      if (stepped && ctl->Done()) {
+        if (opts.when_done == WhenDone::kStop) {
+          res.end_reason = "done";
+          break;
+        }
+        if (opts.when_done == WhenDone::kRestart) {
+          ctl = opts.make_controller();
+        } else {
+          finished = true;
+        }
+        held = Command{};
+      }
+    }
+  } catch (...) {
+    if (vehicle) vehicle->Hover();
+    throw;
+  }
+  if (vehicle && res.end_reason != "battery") vehicle->Hover();
+  res.seconds = source->Now() - t0;
+  files.Close();
+  for (MissionObserver* o : opts.observers) o->OnEnd(res);
+  return res;
+}
+
+}  // namespace doac

@@ -1,0 +1,157 @@
+#include "simlink/plant.h"
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include "core/error.h"
+
+namespace doac {
+
+// The world as a Vehicle: commands are stored and flown by Advance().
+class LocalPlant::WorldVehicle : public Vehicle {
+ public:
+  explicit WorldVehicle(const sim::World* w) : world_(w) {}
+  Telemetry GetTelemetry() override { return world_->GetTelemetry(); }
+  VehicleStatus GetStatus() override {
+    VehicleStatus s;
+    s.connected = true;
+    s.armed = true;
+    s.in_control = mode_ == "SIM";
+    s.last_heartbeat_s = world_->t();
+    s.mode = mode_;
+    return s;
+  }
+  void SendVelocity(const Command& cmd) override { cmd_ = cmd; }
+  void Hover() override { cmd_ = Command{}; }
+  void TriggerCamera() override { ++triggers_; }
+  bool Takeoff(double) override { return true; }  // starts airborne
+  bool Land() override {
+    mode_ = "LAND";
+    cmd_ = Command{};
+    return true;
+  }
+  bool ReturnToLaunch() override {
+    mode_ = "RTL";
+    cmd_ = Command{};
+    return true;
+  }
+  double Now() override { return world_->t(); }
+  const Command& command() const { return cmd_; }
+  int triggers() const { return triggers_; }
+
+ private:
+  const sim::World* world_;
+  Command cmd_;
+  std::string mode_ = "SIM";
+  int triggers_ = 0;
+};
+
+LocalPlant::LocalPlant(const sim::WorldConfig& cfg, uint64_t seed)
+    : world_(cfg, seed), vehicle_(std::make_unique<WorldVehicle>(&world_)) {}
+LocalPlant::~LocalPlant() = default;
+Vehicle& LocalPlant::vehicle() { return *vehicle_; }
+void LocalPlant::Advance(double dt) { world_.Step(dt, vehicle_->command()); }
+int LocalPlant::camera_triggers() const { return vehicle_->triggers(); }
+
+// MavlinkVehicle, remembering how many setpoints the autopilot had when the
+// newest one was sent, so Advance() can wait for exactly that one.
+class SitlPlant::Lockstep : public Vehicle {
+ public:
+  Lockstep(MavlinkVehicle* v, const SimAutopilot* ap) : v_(v), ap_(ap) {}
+  Telemetry GetTelemetry() override { return v_->GetTelemetry(); }
+  VehicleStatus GetStatus() override { return v_->GetStatus(); }
+  void SendVelocity(const Command& cmd) override {
+    before_ = ap_->setpoints_received();
+    sent_ = true;
+    v_->SendVelocity(cmd);
+  }
+  void Hover() override { v_->Hover(); }
+  void TriggerCamera() override { v_->TriggerCamera(); }
+  bool Takeoff(double alt_m) override { return v_->Takeoff(alt_m); }
+  bool Land() override { return v_->Land(); }
+  bool ReturnToLaunch() override { return v_->ReturnToLaunch(); }
+  double Now() override { return v_->Now(); }
+  // True once per sent setpoint: the count it must exceed.
+  bool TakePending(uint64_t* before) {
+    if (!sent_) return false;
+    sent_ = false;
+    *before = before_;
+    return true;
+  }
+
+ private:
+  MavlinkVehicle* v_;
+  const SimAutopilot* ap_;
+  uint64_t before_ = 0;
+  bool sent_ = false;
+};
+
+SitlPlant::SitlPlant(const sim::WorldConfig& cfg, uint64_t seed, const SitlPlantConfig& pc)
+    : world_(cfg, seed), cfg_(pc) {
+  SimAutopilotConfig apc;
+  apc.flavour = CheckFlavour(pc.autopilot);
+  ap_ = std::make_unique<SimAutopilot>(&world_, "udp://:" + std::to_string(pc.port), apc);
+  SimAutopilot* ap = ap_.get();
+  mav_ = std::make_unique<MavlinkVehicle>("udp://127.0.0.1:" + std::to_string(ap->port()),
+                                          pc.vehicle, [ap] { return ap->now(); });
+  vehicle_ = std::make_unique<Lockstep>(mav_.get(), ap);
+  // Hand-over (mode, arm) with the autopilot serviced in real time.
+  std::atomic<bool> stop{false};
+  std::thread t([&] { ap->Run(stop, 100); });
+  const bool ok = mav_->Takeoff(cfg.drone.start_alt_m);
+  stop = true;
+  t.join();
+  if (!ok) throw Error("sitl: the simulated " + pc.autopilot + " refused control");
+  next_wall_ = MonotonicSeconds();
+}
+
+SitlPlant::~SitlPlant() {
+  // The vehicle's threads stop before the autopilot and the world go.
+  vehicle_.reset();
+  mav_.reset();
+}
+
+Vehicle& SitlPlant::vehicle() { return *vehicle_; }
+
+Telemetry SitlPlant::ExposureTelemetry() {
+  Telemetry tel = mav_->GetTelemetry();
+  tel.gimbal_pitch_deg = world_.config().drone.gimbal_pitch_deg;
+  return tel;
+}
+
+void SitlPlant::Advance(double dt) {
+  uint64_t before = 0;
+  if (vehicle_->TakePending(&before)) {
+    for (int i = 0; i < 20 && ap_->setpoints_received() == before; ++i) ap_->Service(5);
+  } else {
+    ap_->Service(0);
+  }
+  ap_->Step(dt);
+  for (int i = 0; i < 500 && mav_->messages_received() < ap_->messages_sent(); ++i) {
+    std::this_thread::sleep_for(std::chrono::microseconds(100));
+  }
+  if (cfg_.realtime) {
+    next_wall_ += dt;
+    const double wait = next_wall_ - MonotonicSeconds();
+    if (wait > 0) std::this_thread::sleep_for(std::chrono::duration<double>(wait));
+  }
+}
+
+void SitlPlant::Finish() {
+  mav_->Hover();
+  ap_->Service(5);
+}
+
+SitlLinkStats SitlPlant::Stats() const {
+  SitlLinkStats ls;
+  ls.setpoints_sent = mav_->setpoints_sent();
+  ls.setpoints_received = ap_->setpoints_received();
+  ls.frames_received = mav_->link().stats().frames;
+  ls.bad_crc = mav_->link().stats().bad_crc;
+  ls.camera_triggers = ap_->camera_triggers();
+  ls.final_mode = ap_->mode();
+  return ls;
+}
+
+}  // namespace doac
