@@ -62,6 +62,7 @@ SimEpisodeResult FlySimEpisode(const SimEpisodeSpec& spec, SimPlant* plant,
   sc.perception = sim::PerceptionModelFromConfig(cfg);
   sc.class_names = ccfg["mission"]["class_names"].get<std::vector<std::string>>();
   const bool draw = !spec.out_dir.empty();
+  const double t_start = plant->world().t();  // SITL's hand-over took some sim time
   SimCameraSource camera(plant, sc, spec.seed, draw);
 
   MissionLoopOptions lo;
@@ -89,7 +90,7 @@ SimEpisodeResult FlySimEpisode(const SimEpisodeSpec& spec, SimPlant* plant,
   const TruthTally& t = truth.tally();
   m.policy = spec.policy;
   m.seed = spec.seed;
-  m.sim_seconds = plant->world().t();
+  m.sim_seconds = plant->world().t() - t_start;
   m.frames = mr.ticks;
   m.captures = t.captures;
   m.usable_captures = t.usable_captures;

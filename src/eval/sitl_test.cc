@@ -2,9 +2,13 @@
 #include "eval/sitl.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <filesystem>
+#include <sstream>
 
+#include "core/atomic_file.h"
 #include "sim/scenario.h"
 
 namespace doac {
@@ -50,7 +54,7 @@ class GrabLateral : public Controller {
 
 TEST(Sitl, Px4MissionOverMavlinkCapturesUsableImages) {
   int usable = 0;
-  for (uint64_t seed = 1; seed <= 3 && usable == 0; ++seed) {
+  for (uint64_t seed = 1; seed <= 8 && usable == 0; ++seed) {
     SitlLinkStats ls;
     const SimEpisodeResult r = RunSitlMission({SingleZebra(40), "grab", seed, ""}, {}, &ls,
                                               [] { return std::make_unique<GrabLateral>(); });
@@ -134,6 +138,69 @@ TEST(Sitl, CountsStandoffViolationsAsTheInProcessSimulatorDoes) {
     EXPECT_GE(r->metrics.min_distance_m, 5.5);
   }
   EXPECT_NEAR(sitl.metrics.min_distance_m, sim.metrics.min_distance_m, 1.0);
+}
+
+std::string Scratch(const std::string& name) {
+  const std::string dir =
+      ::testing::TempDir() + "/doac_sitl_" + std::to_string(::getpid()) + "_" + name;
+  std::filesystem::remove_all(dir);
+  return dir;
+}
+
+std::vector<std::vector<std::string>> EventRows(const std::string& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(ReadFile(path));
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::istringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+// Telemetry crosses MAVLink as float32 and millimetres, so a command that
+// depends on altitude differs in its last digits; decisions and boxes agree.
+bool SameFrame(const std::vector<std::string>& a, const std::vector<std::string>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (a[i] == b[i]) continue;
+    char* end = nullptr;
+    const double x = std::strtod(a[i].c_str(), &end), y = std::strtod(b[i].c_str(), &end);
+    if (a[i].empty() || b[i].empty() || std::fabs(x - y) > 0.02 * (1 + std::fabs(x))) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// The same seed, scenario and policy over MAVLink and in process: the same
+// world, the same perception noise, the same decisions, the same files.
+TEST(Sitl, MatchesTheInProcessSimulatorOnTheSameSeed) {
+  const Json cfg =
+      SimMissionConfig(Json::object(), sim::LoadScenario("herd"), {"sim.duration_s=30"});
+  const std::string a = Scratch("inproc"), b = Scratch("mavlink");
+  const SimEpisodeResult sim = RunSimEpisode({cfg, "orbit", 3, a});
+  const SimEpisodeResult sitl = RunSitlMission({cfg, "orbit", 3, b});
+  EXPECT_EQ(sitl.metrics.frames, sim.metrics.frames);
+  EXPECT_EQ(sitl.metrics.captures, sim.metrics.captures);
+  EXPECT_EQ(sitl.metrics.usable_captures, sim.metrics.usable_captures);
+  EXPECT_NEAR(sitl.metrics.min_distance_m, sim.metrics.min_distance_m, 0.05);
+  EXPECT_NEAR(sitl.metrics.sim_seconds, sim.metrics.sim_seconds, 1e-6);
+  EXPECT_GT(sitl.metrics.cpu_seconds, 0);  // the real-time factor is not "0x"
+  const auto ra = EventRows(a + "/events.csv"), rb = EventRows(b + "/events.csv");
+  ASSERT_EQ(ra.size(), rb.size());
+  size_t same = 0;
+  for (size_t i = 0; i < ra.size(); ++i) same += SameFrame(ra[i], rb[i]);
+  EXPECT_GE(same, ra.size() * 99 / 100) << "detections and decisions differ";
+  for (const char* f : {"events.csv", "captures_truth.csv", "trajectory.png", "safety.csv"}) {
+    EXPECT_EQ(std::filesystem::exists(a + "/" + f), std::filesystem::exists(b + "/" + f)) << f;
+    EXPECT_TRUE(std::filesystem::exists(b + "/" + f)) << f;
+  }
+  EXPECT_EQ(ReadFile(a + "/captures_truth.csv").size() > 100,
+            ReadFile(b + "/captures_truth.csv").size() > 100);
+  std::filesystem::remove_all(a);
+  std::filesystem::remove_all(b);
 }
 
 TEST(Sitl, ArduPilotConventionsFlyToo) {

@@ -91,14 +91,25 @@ SitlPlant::SitlPlant(const sim::WorldConfig& cfg, uint64_t seed, const SitlPlant
     : world_(cfg, seed), cfg_(pc) {
   SimAutopilotConfig apc;
   apc.flavour = CheckFlavour(pc.autopilot);
+  // Telemetry every frame (PX4 SITL streams local position at 30-50 Hz), so
+  // each exposure is stamped with the state it was taken in, as in process.
+  apc.telemetry_hz = 50;
   ap_ = std::make_unique<SimAutopilot>(&world_, "udp://:" + std::to_string(pc.port), apc);
   SimAutopilot* ap = ap_.get();
   mav_ = std::make_unique<MavlinkVehicle>("udp://127.0.0.1:" + std::to_string(ap->port()),
                                           pc.vehicle, [ap] { return ap->now(); });
   vehicle_ = std::make_unique<Lockstep>(mav_.get(), ap);
-  // Hand-over (mode, arm) with the autopilot serviced in real time.
+  // Hand-over (mode, arm) with the autopilot answering in real time while
+  // the world stands still (World::Step(0) changes nothing and draws no
+  // random number): the mission then starts from the very world the
+  // in-process simulator starts from, for the same seed.
   std::atomic<bool> stop{false};
-  std::thread t([&] { ap->Run(stop, 100); });
+  std::thread t([&] {
+    while (!stop) {
+      ap->Step(0);  // sends what falls due at t = 0 (heartbeat, telemetry)
+      ap->Service(5);
+    }
+  });
   const bool ok = mav_->Takeoff(cfg.drone.start_alt_m);
   stop = true;
   t.join();
