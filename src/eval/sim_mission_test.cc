@@ -1,6 +1,7 @@
 #include "eval/sim_mission.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 
@@ -135,6 +136,56 @@ TEST(SimMission, WritesCapturesLogTrajectoryAndReport) {
   EXPECT_NE(md.find("usable/min"), std::string::npos);
   EXPECT_NE(md.find("trajectory.png"), std::string::npos);
   EXPECT_NE(ReadFile(dir + "/report.html").find("<table>"), std::string::npos);
+}
+
+// Keeps (and so renders) the first detection every 20 frames, 3 times.
+class GrabAny : public Controller {
+ public:
+  ControlOutput Step(const FrameInput& f) override {
+    ControlOutput out;
+    out.cmd.yaw_rate = 0.3f;
+    out.cmd.forward = 1.0f;
+    if (left_ > 0 && f.frame_idx % 20 == 0 && !f.detections.empty()) {
+      CaptureDecision c;
+      c.reason = "test";
+      c.box = f.detections[0].box;
+      c.frame_idx = f.frame_idx;
+      out.capture = c;
+      --left_;
+    }
+    return out;
+  }
+  bool Done() const override { return false; }
+  std::string Name() const override { return "grab_any"; }
+
+ private:
+  int left_ = 3;
+};
+
+// `doac sim --scenario herd --policy orbit --seed 77123` used to abort in
+// the renderer. Every scenario, several seeds, outputs on: every mission
+// writes its pictures. The zoom lens's focal length on a small frame keeps
+// it fast.
+TEST(SimMission, EveryScenarioWithOutputsOnWritesItsPictures) {
+  const std::string root = ::testing::TempDir() + "/doac_sim_outputs_" + std::to_string(::getpid());
+  int captures = 0;
+  for (const std::string& name : sim::BuiltinScenarioNames()) {
+    const Json cfg = SimMissionConfig(
+        Json::object(), sim::LoadScenario(name),
+        {"sim.duration_s=5", "camera.width=1280", "camera.height=720", "camera.hfov_deg=10"});
+    for (uint64_t seed = 1; seed <= 4; ++seed) {
+      const std::string dir = root + "/" + name + std::to_string(seed);
+      const SimEpisodeResult r =
+          RunSimEpisode({cfg, "grab_any", seed, dir}, [] { return std::make_unique<GrabAny>(); });
+      EXPECT_TRUE(std::filesystem::exists(dir + "/trajectory.png")) << name << seed;
+      captures += r.metrics.captures;
+    }
+  }
+  const Json herd =
+      SimMissionConfig(Json::object(), sim::LoadScenario("herd"), {"sim.duration_s=100"});
+  EXPECT_NO_THROW(RunSimEpisode({herd, "orbit", 77123, root + "/herd77123"}));
+  EXPECT_GT(captures, 20);  // the view renderer ran on real mission geometry
+  std::filesystem::remove_all(root);
 }
 
 TEST(MonteCarlo, AggregateRates) {
