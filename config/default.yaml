@@ -10,7 +10,6 @@ camera:
   hfov_deg: 69       # horizontal field of view, degrees (focal px = width/2 / tan(hfov/2))
 
 mission:
-  profile: orbit     # paper | orbit | hover | track (the CLI's --profile wins)
   species: zebra     # a name from `species:` below, or "auto" (from the detector class name)
   fallback_species: zebra  # used by "auto" when a class name matches no species
   conf_threshold: 0.25     # detections below this confidence are ignored

@@ -134,15 +134,17 @@ TEST(VideoSource, TruncatedVideoEndsWithoutCrash) {
   std::string bytes = ReadFile(path);
   const std::string cut = (dir / "cut.avi").string();
   WriteFileAtomic(cut, bytes.substr(0, bytes.size() / 2));
-  try {
-    auto src = OpenVideoSource(cut);
-    VideoFrame f;
-    int n = 0;
-    while (src->Read(&f) && n < 100) ++n;
-    EXPECT_LT(n, 30);
-  } catch (const Error&) {
-    // Also acceptable: refused at open.
+  // The first half of the frames are intact: they are read, in order, and
+  // the cut ends the video instead of crashing or looping.
+  auto src = OpenVideoSource(cut);
+  VideoFrame f;
+  int n = 0;
+  while (n < 100 && src->Read(&f)) {
+    ++n;
+    EXPECT_EQ(FrameNumber(f.bgr), n);
   }
+  EXPECT_GE(n, 5);
+  EXPECT_LT(n, 30);
 }
 
 TEST(VideoSource, LatestOnlyDropsFramesASlowReaderMisses) {

@@ -29,6 +29,7 @@ struct MiniWorld {
   // `miss` probability.
   double accuracy = 1.0, miss = 0.0;
   mutable std::mt19937 rng{7};
+  mutable int wrong = 0;  // frames the classifier got wrong
 
   double Range() const { return std::hypot(n, e); }
   // The pose the camera sees: from the animal, the drone's bearing relative
@@ -48,6 +49,7 @@ struct MiniWorld {
     Pose seen = Seen();
     if (u(rng) >= accuracy) {
       seen = static_cast<Pose>((static_cast<int>(seen) + (u(rng) < 0.5 ? 1 : 7)) % 8);
+      ++wrong;
     }
     const double beta = std::atan2(e, n) - animal_heading;
     const double d = Range();
@@ -55,7 +57,7 @@ struct MiniWorld {
     const double h = focal * 1.4 / d;
     return Det(BoxAt(static_cast<float>(1920 + focal * std::tan(err)), 1080, static_cast<float>(w),
                      static_cast<float>(h)),
-               Seen(), 0.9f);
+               seen, 0.9f);
   }
   void Fly(const Command& c, double dt) {
     n += dt * (c.forward * std::cos(heading) - c.lateral * std::sin(heading));
@@ -71,6 +73,8 @@ struct FlightResult {
   int first_lateral_sign = 0;  // sign of the first nonzero lateral command
   Pose pose_at_capture = Pose::kFront;
   int hold_frames = 0;  // the guard must not mistake the drone's motion for fleeing
+  int frames = 0;
+  int wrong_poses = 0;  // frames whose reported pose was not the true one
 };
 
 FlightResult FlyMission(MiniWorld w, const Json& cfg, double seconds = 120) {
@@ -93,7 +97,9 @@ FlightResult FlyMission(MiniWorld w, const Json& cfg, double seconds = 120) {
     r.max_yaw = std::max(r.max_yaw, std::abs<double>(o.cmd.yaw_rate));
     w.Fly(o.cmd, dt);
     r.min_range = std::min(r.min_range, w.Range());
+    ++r.frames;
   }
+  r.wrong_poses = w.wrong;
   return r;
 }
 
@@ -133,6 +139,9 @@ TEST(OrbitClosedLoopTest, SurvivesAPaperGradeClassifier) {
     ASSERT_TRUE(r.capture.has_value()) << PoseName(start);
     EXPECT_TRUE(IsLateral(r.pose_at_capture)) << PoseName(start);
     EXPECT_GE(r.min_range, 7.0 * 0.95);
+    // The controller really saw the errors: about a quarter of the frames
+    // with a detection reported a neighbouring pose.
+    EXPECT_GT(r.wrong_poses, r.frames / 10) << PoseName(start);
   }
 }
 

@@ -274,14 +274,25 @@ TEST_F(PerceiverTest, RandomYolo11LoadsWithTheExportContract) {
   WriteRandomYolo11(P("y11n.torchscript"), 'n', {"zebra", "giraffe"}, 128);
   PerceptionOptions o;
   o.detector_path = P("y11n.torchscript");
+  // Random weights score nothing reliably: keep every box, so the decoded
+  // output (cx, cy, w, h -> frame pixels) is checked on real boxes.
+  o.conf_threshold = 0.f;
+  o.max_det = 50;
   auto p = MakePerceiver(o);
   EXPECT_EQ(p->DetClasses().size(), 2u);
   cv::Mat frame(240, 320, CV_8UC3);
   cv::randu(frame, 0, 255);
-  for (const Detection& d : p->Process(frame)) {  // whatever it finds lies in the frame
+  const std::vector<Detection> dets = p->Process(frame);
+  ASSERT_FALSE(dets.empty());
+  EXPECT_LE(dets.size(), 50u);
+  for (const Detection& d : dets) {  // every box lies in the frame, a class of the model
     EXPECT_GE(d.box.x1, 0);
+    EXPECT_GE(d.box.y1, 0);
     EXPECT_LE(d.box.x2, 320);
     EXPECT_LE(d.box.y2, 240);
+    EXPECT_LE(d.box.x1, d.box.x2);
+    EXPECT_GE(d.cls, 0);
+    EXPECT_LT(d.cls, 2);
   }
   EXPECT_THROW(WriteRandomYolo11(P("bad.pt"), 'q', {"a"}, 128), Error);
 }

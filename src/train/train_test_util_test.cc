@@ -1,6 +1,8 @@
-// Helpers shared by the src/train tests (built only into doac_train_test).
+// Helpers shared by the src/train tests (built only into doac_train_test),
+// and the tests that the helpers do what the other tests rely on.
 #include "train/train_test_util.h"
 
+#include <gtest/gtest.h>
 #include <torch/script.h>
 #include <unistd.h>
 
@@ -79,4 +81,62 @@ std::string FreshDir(const std::string& name) {
   return d.string();
 }
 
+}  // namespace doac::testing
+
+namespace doac::testing {
+namespace {
+
+double MeanAbsDiff(const cv::Mat& a, const cv::Mat& b) {
+  cv::Mat d;
+  cv::absdiff(a, b, d);
+  return cv::mean(d)[0];
+}
+
+// The augmentation and training tests lean on these: the same seed draws the
+// same image, and a horizontal flip shows exactly the mirrored pose.
+TEST(TrainTestUtil, PoseShapeIsDeterministicAndMirrorsLikeThePose) {
+  const cv::Mat a = RenderPoseShape(Pose::kFrontLeft, 5), b = RenderPoseShape(Pose::kFrontLeft, 5);
+  ASSERT_EQ(a.size(), cv::Size(96, 96));
+  EXPECT_EQ(MeanAbsDiff(a, b), 0.0);
+  EXPECT_GT(MeanAbsDiff(a, RenderPoseShape(Pose::kFrontLeft, 6)), 1.0);
+  // The red head disc: left of centre for left, right of centre for right.
+  auto head_x = [](const cv::Mat& m) {
+    cv::Mat red;
+    cv::inRange(m, cv::Scalar(0, 0, 180), cv::Scalar(90, 90, 255), red);
+    return cv::moments(red, true).m10 / std::max(1.0, cv::moments(red, true).m00);
+  };
+  EXPECT_LT(head_x(RenderPoseShape(Pose::kLeft, 1)), 48);
+  EXPECT_GT(head_x(RenderPoseShape(Pose::kRight, 1)), 48);
+  cv::Mat flipped;
+  cv::flip(RenderPoseShape(Pose::kLeft, 1), flipped, 1);
+  EXPECT_GT(head_x(flipped), 48);
+}
+
+TEST(TrainTestUtil, SyntheticDatasetAndFreshDirs) {
+  const std::string dir = FreshDir("util_dataset");
+  EXPECT_TRUE(fs::is_empty(dir));
+  EXPECT_NE(FreshDir("util_other"), dir);
+  WriteSyntheticDataset(dir, 2, 1, "clutter");
+  int folders = 0, images = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    ++folders;
+    for (const auto& f : fs::directory_iterator(e.path())) images += f.path().extension() == ".png";
+  }
+  EXPECT_EQ(folders, 9);  // 8 poses + clutter
+  EXPECT_EQ(images, 18);
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "front-left" / "0.png"));
+  fs::remove_all(dir);
+}
+
+TEST(TrainTestUtil, TinyBackboneFeaturesHaveTheDocumentedSize) {
+  const std::string dir = FreshDir("util_backbone");
+  WriteTinyBackbone(dir + "/b.pt", 4);
+  torch::jit::Module m = torch::jit::load(dir + "/b.pt");
+  const torch::Tensor y = m.forward({torch::rand({2, 3, 32, 32})}).toTensor();
+  EXPECT_EQ(y.size(0), 2);
+  EXPECT_EQ(y.size(1), 3 * 4 * 4);
+  fs::remove_all(dir);
+}
+
+}  // namespace
 }  // namespace doac::testing
