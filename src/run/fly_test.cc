@@ -14,7 +14,9 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "media/video_source.h"
 #include "perception/fixture_models.h"
+#include "run/live_source.h"
 #include "sim/world.h"
 #include "simlink/sim_autopilot.h"
 #include "vehicle/mavlink_vehicle.h"
@@ -121,6 +123,48 @@ class SlowPerceiver : public Perceiver {
  private:
   std::vector<std::string> names_{"zebra"};
 };
+
+// The vehicle moves while perception works: each frame processed moves it
+// 1000 "degrees" of latitude. A frame must carry the telemetry of its
+// arrival, never that of the moment its command goes out.
+class MovingVehiclePerceiver : public Perceiver {
+ public:
+  explicit MovingVehiclePerceiver(std::atomic<int64_t>* pos) : pos_(pos) {}
+  std::vector<Detection> Process(const cv::Mat&) override {
+    *pos_ += 1000;
+    return {};
+  }
+  const std::vector<std::string>& DetClasses() const override { return names_; }
+  bool HasPose() const override { return false; }
+
+ private:
+  std::atomic<int64_t>* pos_;
+  std::vector<std::string> names_{"zebra"};
+};
+
+TEST(Fly, LiveFramesCarryTheTelemetryOfTheirArrival) {
+  std::atomic<int64_t> pos{0};
+  auto telemetry = [&pos] {
+    Telemetry t;
+    t.has_gps = true;
+    t.lat_deg = static_cast<double>(pos.load());
+    return t;
+  };
+  LiveSource src(OpenVideoSource(TestVideo(30)), std::make_unique<MovingVehiclePerceiver>(&pos),
+                 telemetry, LiveSourceConfig{});
+  int seen = 0;
+  std::optional<Observation> obs;
+  while (src.Next(&obs)) {
+    if (!obs) continue;
+    ++seen;
+    ASSERT_TRUE(obs->frame.telemetry);
+    // Perception of this very frame moved the vehicle after the stamp.
+    EXPECT_LE(obs->frame.telemetry->lat_deg, telemetry().lat_deg - 1000) << seen;
+    EXPECT_FALSE(obs->image.empty());
+    EXPECT_FALSE(src.ImageOf(obs->frame.frame_idx).empty());
+  }
+  EXPECT_GT(seen, 0);
+}
 
 TEST(Fly, StalePerceptionWatchdogHovers) {
   Autopilot ap;
