@@ -10,6 +10,7 @@
 
 #include "core/atomic_file.h"
 #include "sim/scenario.h"
+#include "vehicle/safety.h"
 
 namespace doac {
 namespace {
@@ -138,6 +139,42 @@ TEST(Sitl, CountsStandoffViolationsAsTheInProcessSimulatorDoes) {
     EXPECT_GE(r->metrics.min_distance_m, 5.5);
   }
   EXPECT_NEAR(sitl.metrics.min_distance_m, sim.metrics.min_distance_m, 1.0);
+}
+
+// Flies straight at the zebra it sees. The safety layer must stop it on the
+// range it estimates from the image and telemetry (no ground truth), in
+// process and over MAVLink alike. The gimbal looks down 45 degrees so the
+// zebra stays in view inside the standoff (at -30 degrees it leaves the
+// frame's bottom edge 9.6 m away: the range estimate cannot see it then).
+class Ram : public Controller {
+ public:
+  ControlOutput Step(const FrameInput&) override {
+    ControlOutput out;
+    out.cmd.forward = 2.0f;
+    return out;
+  }
+  bool Done() const override { return false; }
+  std::string Name() const override { return "ram"; }
+};
+
+TEST(Sitl, EstimatedRangeStopsARamInProcessAndOverMavlink) {
+  const Json cfg = SimMissionConfig(
+      Json::object(), sim::LoadScenario("single"),
+      {"sim.duration_s=20", "sim.drone.start_distance_m=30", "sim.drone.start_alt_m=6",
+       "sim.species.zebra.flee_rate_per_s=0", "sim.behaviour.walk_rate_per_s=0",
+       "sim.drone.gust_sigma_mps=0", "sim.drone.gimbal_pitch_deg=-45"});
+  auto make = [] { return std::make_unique<Ram>(); };
+  const SimEpisodeResult sim = RunSimEpisode({cfg, "ram", 1, ""}, make);
+  const SimEpisodeResult sitl = RunSitlMission({cfg, "ram", 1, ""}, {}, nullptr, make);
+  for (const SimEpisodeResult* r : {&sim, &sitl}) {
+    EXPECT_TRUE(r->mission.flags_seen & kStandoff);
+    // Unstopped it would pass 6 m over the zebra. The limiter acts once the
+    // estimate is inside the standoff, so the drone's inertia (and three
+    // frames of perception latency) carry it a little further in.
+    EXPECT_GT(r->metrics.min_distance_m, 8.5);
+    EXPECT_LE(r->metrics.standoff_violations, 1);
+    EXPECT_GT(r->metrics.distance_flown_m, 10.0);  // it did fly until stopped
+  }
 }
 
 std::string Scratch(const std::string& name) {

@@ -184,6 +184,10 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
               image = shot->frame_idx == obs->frame.frame_idx && !obs->image.empty()
                           ? obs->image
                           : source->ImageOf(shot->frame_idx);
+              if (image.empty() && !obs->image.empty()) {
+                opts.log("capture of frame " + std::to_string(shot->frame_idx) +
+                         ": the source no longer holds its image; JSON record only");
+              }
             }
             c.files = files.captures->Write(c.record, image);
           }
