@@ -34,8 +34,7 @@ TEST(LocalPlant, FliesTheLastCommandOneFrameAtATime) {
   EXPECT_DOUBLE_EQ(plant.world().t(), 0);  // sending moves nothing
   for (int i = 0; i < 60; ++i) plant.Advance(1.0 / 30);
   EXPECT_NEAR(plant.world().t(), 2.0, 1e-9);
-  EXPECT_GT(std::abs(plant.world().drone().pos.x() - n0) +
-                std::abs(plant.world().drone().pos.y()),
+  EXPECT_GT(std::abs(plant.world().drone().pos.x() - n0) + std::abs(plant.world().drone().pos.y()),
             1.0);
   plant.vehicle().TriggerCamera();
   EXPECT_EQ(plant.camera_triggers(), 1);
