@@ -1,9 +1,10 @@
 // The live pipeline end to end: a video file played in real time, a real
 // TorchScript detector, the MAVLink vehicle flying the simulated autopilot
 // over loopback UDP.
-#include "eval/fly.h"
+#include "run/fly.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -13,15 +14,18 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "media/video_source.h"
 #include "perception/fixture_models.h"
+#include "run/live_source.h"
 #include "sim/world.h"
+#include "simlink/sim_autopilot.h"
 #include "vehicle/mavlink_vehicle.h"
-#include "vehicle/sim_autopilot.h"
 
 namespace doac {
 namespace {
 
-const std::string kDir = std::string(DOAC_BINARY_DIR) + "/fly_test";
+// Per process: ctest runs each test as its own process, in parallel.
+const std::string kDir = ::testing::TempDir() + "/doac_fly_" + std::to_string(::getpid());
 
 // A short video of a red "animal" growing on green ground.
 std::string TestVideo(int frames) {
@@ -120,6 +124,48 @@ class SlowPerceiver : public Perceiver {
   std::vector<std::string> names_{"zebra"};
 };
 
+// The vehicle moves while perception works: each frame processed moves it
+// 1000 "degrees" of latitude. A frame must carry the telemetry of its
+// arrival, never that of the moment its command goes out.
+class MovingVehiclePerceiver : public Perceiver {
+ public:
+  explicit MovingVehiclePerceiver(std::atomic<int64_t>* pos) : pos_(pos) {}
+  std::vector<Detection> Process(const cv::Mat&) override {
+    *pos_ += 1000;
+    return {};
+  }
+  const std::vector<std::string>& DetClasses() const override { return names_; }
+  bool HasPose() const override { return false; }
+
+ private:
+  std::atomic<int64_t>* pos_;
+  std::vector<std::string> names_{"zebra"};
+};
+
+TEST(Fly, LiveFramesCarryTheTelemetryOfTheirArrival) {
+  std::atomic<int64_t> pos{0};
+  auto telemetry = [&pos] {
+    Telemetry t;
+    t.has_gps = true;
+    t.lat_deg = static_cast<double>(pos.load());
+    return t;
+  };
+  LiveSource src(OpenVideoSource(TestVideo(30)), std::make_unique<MovingVehiclePerceiver>(&pos),
+                 telemetry, LiveSourceConfig{});
+  int seen = 0;
+  std::optional<Observation> obs;
+  while (src.Next(&obs)) {
+    if (!obs) continue;
+    ++seen;
+    ASSERT_TRUE(obs->frame.telemetry);
+    // Perception of this very frame moved the vehicle after the stamp.
+    EXPECT_LE(obs->frame.telemetry->lat_deg, telemetry().lat_deg - 1000) << seen;
+    EXPECT_FALSE(obs->image.empty());
+    EXPECT_FALSE(src.ImageOf(obs->frame.frame_idx).empty());
+  }
+  EXPECT_GT(seen, 0);
+}
+
 TEST(Fly, StalePerceptionWatchdogHovers) {
   Autopilot ap;
   FlyOptions o = Options(&ap, "stale");
@@ -164,14 +210,32 @@ TEST(Fly, AbortHoversAndPausesTheMission) {
   EXPECT_EQ(std::count(events.begin(), events.end(), '\n'), 1);
 }
 
+// The message names what is wrong, so each check fails for its own reason.
+std::string ErrorOf(const FlyOptions& o) {
+  try {
+    RunFly(o);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(Fly, BadInputIsAnError) {
   FlyOptions o;
   o.video = kDir + "/missing.mp4";
-  o.perception.detector_path = kDir + "/missing.pt";
+  o.perception.detector_path = TestDetector();
   o.out_dir = kDir + "/bad";
-  EXPECT_THROW(RunFly(o), Error);
-  o.control_hz = 1;
-  EXPECT_THROW(RunFly(o), Error);
+  EXPECT_NE(ErrorOf(o).find("missing.mp4"), std::string::npos) << ErrorOf(o);
+  // Everything else valid: only the rate is wrong.
+  Autopilot ap;
+  FlyOptions r = Options(&ap, "bad_rate");
+  for (double hz : {1.0, 500.0}) {
+    r.control_hz = hz;
+    EXPECT_NE(ErrorOf(r).find("--rate"), std::string::npos) << hz << ": " << ErrorOf(r);
+  }
+  r.control_hz = 30;
+  r.profile = "nonsense";
+  EXPECT_NE(ErrorOf(r).find("nonsense"), std::string::npos) << ErrorOf(r);
 }
 
 TEST(Fly, Percentiles) {
