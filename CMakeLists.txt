@@ -104,8 +104,8 @@ endforeach()
 doac_library(doac_batch src/batch doac_eval doac_perception doac_media doac_core)
 
 # The operator's live web view, review page and ground-station messages.
-doac_library(doac_ui src/ui doac_mission doac_media doac_mavlink doac_core ${OpenCV_LIBS}
-             PkgConfig::HTTPLIB)
+doac_library(doac_ui src/ui doac_run doac_mission doac_media doac_mavlink doac_core
+             ${OpenCV_LIBS} PkgConfig::HTTPLIB)
 # The operator's web pages (src/ui/web), compiled into doac_ui.
 set(DOAC_WEB_FILES live.html review.html common.js style.css)
 set(DOAC_WEB_NAMES kLiveHtml kReviewHtml kCommonJs kStyleCss)

@@ -13,9 +13,11 @@
 #include <vector>
 
 #include "apps/doac/command.h"
+#include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/error.h"
 #include "run/fly.h"
+#include "ui/mission_view.h"
 
 namespace doac::app {
 namespace {
@@ -32,6 +34,7 @@ struct Args {
   std::string device = "cpu";
   int threads = 0;
   bool quiet = false;
+  std::string ui, gcs;  // the live view and the ground station (ui/mission_view.h)
 };
 
 void Run(Args a) {
@@ -46,6 +49,19 @@ void Run(Args a) {
   std::signal(SIGINT, OnStop);
   std::signal(SIGTERM, OnStop);
   std::signal(SIGUSR1, OnAbort);
+  // The page's HOLD is the same operator abort as SIGUSR1.
+  ui::OperatorViewOptions vo;
+  vo.ui = a.ui;
+  vo.gcs = a.gcs;
+  vo.track_csv = a.fly.out_dir + "/track.csv";
+  vo.hold = &g_abort;
+  MakeDirs(a.fly.out_dir);
+  ui::OperatorView view(vo);
+  if (!view.url().empty()) {
+    std::fprintf(stderr, "doac ui: %s\n", view.url().c_str());
+    std::fflush(stderr);
+  }
+  a.fly.customize = [&view](Vehicle*, MissionLoopOptions* lo) { view.Attach(lo); };
   const FlySummary s = RunFly(a.fly);
   std::printf("fly: %s after %.1f s: %lld frames in, %lld processed, %lld dropped, %d captures\n",
               s.end_reason.c_str(), s.seconds, static_cast<long long>(s.frames_in),
@@ -83,6 +99,12 @@ void Setup(CLI::App& app) {
   sub->add_option("--device", a->device, "cpu or cuda[:N]")->capture_default_str();
   sub->add_option("--threads", a->threads, "torch threads (0: default)");
   sub->add_flag("--quiet", a->quiet, "no live status line");
+  sub->add_option("--ui", a->ui,
+                  "serve the live view at [HOST:]PORT (loopback unless a host is given; the "
+                  "URL with its access token is printed)");
+  sub->add_option("--gcs", a->gcs,
+                  "send STATUSTEXT and CAMERA_IMAGE_CAPTURED to a ground station, "
+                  "udp://HOST:PORT");
   sub->callback([a] { Run(*a); });
 }
 

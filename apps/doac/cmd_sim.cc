@@ -1,7 +1,9 @@
 // `doac sim`: fly missions in the closed-loop simulator. With no flags it
 // flies one `orbit` mission over the `herd` scenario and writes captures,
 // events.csv, trajectory.png and report.md/html into out/sim.
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -9,6 +11,7 @@
 #include <vector>
 
 #include "apps/doac/command.h"
+#include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/error.h"
 #include "eval/montecarlo.h"
@@ -16,6 +19,7 @@
 #include "eval/sim_mission.h"
 #include "eval/sitl.h"
 #include "sim/scenario.h"
+#include "ui/mission_view.h"
 
 namespace doac::app {
 namespace {
@@ -36,7 +40,35 @@ struct SimArgs {
   double duration = -1;
   std::string link = "inproc";
   bool no_outputs = false;
+  std::string ui;    // --ui [HOST:]PORT: watch the mission live
+  std::string gcs;   // --gcs udp://HOST:PORT: STATUSTEXT etc. to a ground station
+  double speed = 0;  // --speed: times real time (default 1 with --ui)
 };
+
+std::atomic<bool> g_stop{false};
+void OnStop(int) { g_stop = true; }
+
+// The mission a person watches: one episode, paced, with the live view and
+// the ground station when asked; every shown episode writes track.csv.
+SimEpisodeResult FlyShown(const SimArgs& a, SimEpisodeSpec spec, bool mavlink) {
+  ui::OperatorViewOptions vo;
+  vo.ui = a.ui;
+  vo.gcs = a.gcs;
+  vo.speed = a.speed > 0 ? a.speed : (a.ui.empty() ? 0 : 1);
+  vo.track_csv = spec.out_dir + "/track.csv";
+  MakeDirs(spec.out_dir);
+  ui::OperatorView view(vo);
+  if (!view.url().empty()) {
+    std::fprintf(stderr, "doac ui: %s\n", view.url().c_str());
+    std::fflush(stderr);
+  }
+  const bool watched = !a.ui.empty() || !a.gcs.empty() || a.speed > 0;
+  spec.customize = [&](SimCameraSource* source, MissionLoopOptions* lo) {
+    if (watched) lo->stop = &g_stop;
+    view.Attach(lo, ui::SimExposurePainter(source, 960));
+  };
+  return mavlink ? RunSitlMission(spec) : RunSimEpisode(spec);
+}
 
 void Run(const SimArgs& a) {
   const bool mavlink = a.link == "mavlink";
@@ -52,6 +84,30 @@ void Run(const SimArgs& a) {
     throw Error("--duration: must be > 0 seconds");
   const Json cfg = SimMissionConfig(base, sim::LoadScenario(a.scenario), sets);
   std::vector<std::string> policies = a.compare ? kPolicies : std::vector<std::string>{a.policy};
+  const bool watched = !a.ui.empty() || !a.gcs.empty() || a.speed > 0;
+  if (a.speed < 0) throw Error("--speed: must be > 0 (times real time)");
+  if (watched && (a.compare || a.episodes != 1 || a.no_outputs)) {
+    throw Error("--ui/--gcs/--speed: watch one mission (no --compare, --episodes or --no-outputs)");
+  }
+  if (watched) {
+    std::signal(SIGINT, OnStop);
+    std::signal(SIGTERM, OnStop);
+    const auto t0 = std::chrono::steady_clock::now();
+    const SimEpisodeResult r = FlyShown(a, {cfg, a.policy, a.seed, a.out}, mavlink);
+    SimAggregate agg = Aggregate({r.metrics});
+    agg.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    SimReportInput in;
+    in.scenario = a.scenario;
+    in.config_digest = ConfigDigest(cfg);
+    in.seed = a.seed;
+    in.rows = {agg};
+    in.shown = &r;
+    in.has_trajectory = true;
+    WriteSimReport(a.out, in);
+    std::printf("%s", CompareTable(in.rows).c_str());
+    std::printf("report: %s/report.md\n", a.out.c_str());
+    return;
+  }
 
   std::vector<SimAggregate> rows;
   std::vector<SimEpisodeResult> shown;
@@ -72,8 +128,7 @@ void Run(const SimArgs& a) {
     if (!a.no_outputs) {
       // The first seed again, now drawing: identical physics, plus files.
       const std::string dir = a.compare ? a.out + "/" + p : a.out;
-      const SimEpisodeSpec spec{cfg, p, a.seed, dir};
-      shown.push_back(mavlink ? RunSitlMission(spec) : RunSimEpisode(spec));
+      shown.push_back(FlyShown(a, {cfg, p, a.seed, dir}, mavlink));
     }
   }
   if (!a.no_outputs) {
@@ -129,6 +184,15 @@ void Setup(CLI::App& app) {
   sub->add_option("--duration", a->duration, "flight seconds per episode (sim.duration_s)");
   sub->add_option("--link", a->link, "inproc (default) or mavlink")->capture_default_str();
   sub->add_flag("--no-outputs", a->no_outputs, "headless: metrics only, no files");
+  sub->add_option("--ui", a->ui,
+                  "watch the mission live in a browser at [HOST:]PORT (loopback unless a host "
+                  "is given; the URL with its access token is printed)");
+  sub->add_option("--gcs", a->gcs,
+                  "send STATUSTEXT and CAMERA_IMAGE_CAPTURED to a ground station, "
+                  "udp://HOST:PORT (QGroundControl: udp://127.0.0.1:14550)");
+  sub->add_option("--speed", a->speed,
+                  "fly at this many times real time (default 1 with --ui; otherwise as fast as "
+                  "possible)");
   sub->callback([a] { Run(*a); });
 }
 

@@ -83,6 +83,7 @@ SimEpisodeResult FlySimEpisode(const SimEpisodeSpec& spec, SimPlant* plant,
   tc.out_dir = spec.out_dir;
   GroundTruthObserver truth(&camera, tc);
   lo.observers.push_back(&truth);
+  if (spec.customize) spec.customize(&camera, &lo);
   const MissionResult mr = RunMission(&camera, lo);
 
   SimEpisodeResult res;

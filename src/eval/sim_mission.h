@@ -23,6 +23,7 @@
 #include "core/types.h"
 #include "mission/controller.h"
 #include "run/mission_loop.h"
+#include "run/sim_source.h"
 #include "run/truth_observer.h"  // SimCapture
 #include "simlink/plant.h"
 
@@ -37,6 +38,10 @@ struct SimEpisodeSpec {
   std::string policy;  // paper, orbit, hover, track
   uint64_t seed = 1;
   std::string out_dir;  // empty: headless
+  // Called once before the mission flies, with its camera source and loop
+  // options: a front end adds observers that draw the source's exposures
+  // (the live web view) or sets the loop's stop / abort flags.
+  std::function<void(SimCameraSource*, MissionLoopOptions*)> customize = nullptr;
 };
 
 struct SimEpisodeMetrics {

@@ -156,6 +156,7 @@ FlySummary RunFly(const FlyOptions& opts) {
   lo.stop = opts.stop;
   lo.abort = opts.abort;
   lo.observers.push_back(&log);
+  if (opts.customize) opts.customize(v, &lo);
   const MissionResult r = RunMission(&source, lo);
   source.Stop();
 

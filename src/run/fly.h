@@ -18,6 +18,7 @@
 
 #include "core/config.h"
 #include "perception/perceiver.h"
+#include "run/mission_loop.h"
 #include "vehicle/vehicle.h"
 
 namespace doac {
@@ -40,6 +41,10 @@ struct FlyOptions {
   // Test hooks: supply the vehicle / perceiver instead of opening them.
   std::function<std::unique_ptr<Vehicle>()> make_vehicle;
   std::function<std::unique_ptr<Perceiver>()> make_perceiver;
+  // Called once before the mission flies, with the opened vehicle and the
+  // loop options: a front end adds observers (the live web view, the ground
+  // station) that need the vehicle's status.
+  std::function<void(Vehicle*, MissionLoopOptions*)> customize;
 };
 
 struct FlySummary {
