@@ -18,6 +18,24 @@ bool Mentions(std::string text, const char* word) {
 
 }  // namespace
 
+std::string FailsafeFlags(const std::string& flags, bool* operator_hold) {
+  std::string out;
+  if (operator_hold) *operator_hold = false;
+  size_t start = 0;
+  while (start <= flags.size()) {
+    size_t end = flags.find('|', start);
+    if (end == std::string::npos) end = flags.size();
+    const std::string f = flags.substr(start, end - start);
+    if (f == "abort") {
+      if (operator_hold) *operator_hold = true;
+    } else if (!f.empty() && f != "clamp_speed" && f != "clamp_vertical" && f != "clamp_yaw") {
+      out += (out.empty() ? "" : "|") + f;
+    }
+    start = end + 1;
+  }
+  return out;
+}
+
 Json MissionEvent::ToJson() const {
   return Json{
       {"t", t}, {"frame", frame_idx}, {"severity", severity}, {"kind", kind}, {"text", text}};

@@ -30,6 +30,12 @@ struct MissionEvent {
   Json ToJson() const;
 };
 
+// The failsafe part of a safety-layer flag list (SafetyResult::Describe(),
+// safety.csv's flags: "clamp_speed|stale_perception" -> "stale_perception").
+// Speed, vertical and yaw clamps are limits, not failsafes; "abort" is the
+// operator's hold and sets *operator_hold (when given) instead.
+std::string FailsafeFlags(const std::string& flags, bool* operator_hold = nullptr);
+
 // Turns the stream of frames and captures into events. Not thread-safe:
 // one publisher calls it.
 class MissionEventDetector {

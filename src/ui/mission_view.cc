@@ -12,10 +12,7 @@ namespace doac::ui {
 MissionView::MissionView(MissionViewOptions opts) : opts_(std::move(opts)) {}
 
 std::string MissionView::FailsafeText(const SafetyResult& sent) {
-  SafetyResult s = sent;
-  s.flags &= ~static_cast<unsigned>(kClampSpeed | kClampVertical | kClampYaw | kAbort);
-  if (!s.flags) return "";
-  return (sent.hover ? "hover: " : "limit: ") + s.Describe();
+  return FailsafeFlags(sent.Describe());
 }
 
 void MissionView::OnFrame(const FrameEvent& e) {
@@ -30,8 +27,13 @@ void MissionView::OnFrame(const FrameEvent& e) {
   if (f.image.empty() && opts_.painter) f.render = opts_.painter(f.frame_idx);
   f.detections = obs.frame.detections;
   f.hold = opts_.hold && opts_.hold->load();
-  if (e.output) last_out_ = *e.output;
-  f.out = last_out_;
+  if (e.output) {
+    last_out_ = *e.output;
+    f.out = last_out_;
+  } else {
+    // The controller did not step (paused, or done): no target to show.
+    f.out.state = last_out_.state;
+  }
   if (f.hold) f.out.state = MissionState::kHold;
   f.telemetry = obs.frame.telemetry ? obs.frame.telemetry : std::optional<Telemetry>(e.telemetry);
   if (e.sent) {

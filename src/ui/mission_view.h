@@ -47,7 +47,7 @@ class MissionView : public MissionObserver {
   void OnEnd(const MissionResult& r) override;
 
   // The failsafe text of a command: the watchdogs and limits that changed it
-  // ("hover: stale_perception", "limit: geofence"); "" when none did (speed
+  // ("stale_perception", "geofence|standoff"); "" when none did (speed
   // clamps and the operator's own abort are not failsafes).
   static std::string FailsafeText(const SafetyResult& sent);
 

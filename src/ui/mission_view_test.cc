@@ -61,6 +61,7 @@ TEST(MissionView, FeedsTheLivePageAndTheGroundStation) {
   Tick t;
   t.out.state = MissionState::kApproach;
   t.out.cmd.forward = 2;
+  t.out.has_target = true;
   t.sent.cmd.forward = 1.5f;
   t.sent.flags = kClampSpeed;  // a clamp is no failsafe
   t.obs.dropped_before = 2;
@@ -88,11 +89,12 @@ TEST(MissionView, FeedsTheLivePageAndTheGroundStation) {
   EXPECT_EQ(s["holding"], true);
   EXPECT_EQ(s["failsafe"], "");  // the operator's own abort
   EXPECT_DOUBLE_EQ(s["command"]["forward"].get<double>(), 0.0);
+  EXPECT_TRUE(s["target"].is_null());  // the controller did not step: nothing to show
   // A watchdog is a failsafe.
   hold = false;
   t.sent.flags = kStalePerception;
   view.OnFrame(t.Event(3));
-  EXPECT_EQ(live.StateJson()["failsafe"], "hover: stale_perception");
+  EXPECT_EQ(live.StateJson()["failsafe"], "stale_perception");
   MissionCapture c;
   c.record.frame_idx = 3;
   c.record.reason = "ratio_threshold";
@@ -113,7 +115,7 @@ TEST(MissionView, FeedsTheLivePageAndTheGroundStation) {
                                          "doac: APPROACH -> HOLD",
                                          "doac: operator hold",
                                          "doac: HOLD -> APPROACH",
-                                         "doac failsafe: hover: stale_perception",
+                                         "doac failsafe: stale_perception",
                                          "doac: operator resume",
                                          "doac: capture 1 ratio_threshold",
                                          "doac: mission end (duration)"};

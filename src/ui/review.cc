@@ -5,6 +5,7 @@
 #include <ctime>
 #include <filesystem>
 #include <map>
+#include <optional>
 
 #include "core/atomic_file.h"
 #include "core/csv.h"
@@ -202,8 +203,11 @@ Json ReadMission(const Mission& m, const fs::path& page_dir, std::vector<Json>* 
   const double fps = InferFps(caps);
   j["fps"] = fps > 0 ? Json(fps) : Json();
 
-  // Failsafe actions by frame (fly's safety.csv: rows only while active).
+  // The safety layer's flags by frame (safety.csv: a row for every command it
+  // changed): failsafes, and the operator's hold ("abort"), during which the
+  // controller does not step and events.csv has no rows.
   std::map<int64_t, std::string> failsafe;
+  std::map<int64_t, bool> held;
   const fs::path safety = m.dir / "safety.csv";
   std::error_code ec;
   if (fs::is_regular_file(safety, ec)) {
@@ -211,18 +215,23 @@ Json ReadMission(const Mission& m, const fs::path& page_dir, std::vector<Json>* 
     for (size_t r = 0; r < t.rows.size(); ++r) {
       const std::string where = safety.string() + ":" + std::to_string(r + 2);
       const int64_t f = static_cast<int64_t>(Number(t, r, "frame_idx", where));
-      if (f > 0) failsafe[f] = t.Get(r, "flags");
+      if (f <= 0) continue;
+      bool hold = false;
+      failsafe[f] = FailsafeFlags(t.Get(r, "flags"), &hold);
+      held[f] = hold;
     }
   }
 
-  // The timeline from events.csv: one row per processed frame.
+  // The states from events.csv (one row per frame the controller saw), plus
+  // HOLD on the frames the operator held.
   Json states = Json::array(), cmds = Json::object(), events = Json::array();
   Json cap_frames = Json::array();
   for (const Json& c : caps) cap_frames.push_back(c["frame"]);
   std::map<std::string, int64_t> frames_in_state;
+  std::map<int64_t, MissionState> state_of;
   int64_t frames = 0;
   const fs::path ev = m.dir / "events.csv";
-  MissionEventDetector detector;
+  for (const char* k : {"frame", "forward", "lateral", "vertical", "yaw"}) cmds[k] = Json::array();
   if (fs::is_regular_file(ev, ec)) {
     const CsvTable t = ReadCsvTable(ev.string());
     if (t.Column("frame_idx") < 0 || t.Column("state") < 0) {
@@ -230,41 +239,58 @@ Json ReadMission(const Mission& m, const fs::path& page_dir, std::vector<Json>* 
     }
     frames = static_cast<int64_t>(t.rows.size());
     const size_t stride = std::max<size_t>(1, t.rows.size() / kMaxTimelinePoints + 1);
-    for (const char* k : {"frame", "forward", "lateral", "vertical", "yaw"})
-      cmds[k] = Json::array();
-    std::string cur;
-    int64_t start = 0, last = 0;
     for (size_t r = 0; r < t.rows.size(); ++r) {
       const std::string where = ev.string() + ":" + std::to_string(r + 2);
       const int64_t f = static_cast<int64_t>(Number(t, r, "frame_idx", where));
       const std::string& s = t.Get(r, "state");
       const auto state = ParseState(s);
       if (!state) throw Error(where + ": unknown mission state \"" + s + "\"");
-      ++frames_in_state[s];
-      if (s != cur) {
-        if (!cur.empty()) states.push_back({start, last, cur});
-        cur = s;
-        start = f;
-      }
-      last = f;
+      state_of[f] = *state;
       if (r % stride == 0 || r + 1 == t.rows.size()) {
         cmds["frame"].push_back(f);
         for (const char* k : {"forward", "lateral", "vertical", "yaw"}) {
           cmds[k].push_back(Number(t, r, k, where));
         }
       }
-      LiveFrame lf;
-      lf.frame_idx = f;
-      lf.t = fps > 0 ? (f - 1) / fps : -1;
-      lf.out.state = *state;
-      auto fs_it = failsafe.find(f);
-      lf.failsafe = fs_it == failsafe.end() ? "" : fs_it->second;
-      for (const MissionEvent& e : detector.OnFrame(lf)) {
-        if (events.size() < kMaxEvents) events.push_back(e.ToJson());
-      }
     }
-    if (!cur.empty()) states.push_back({start, last, cur});
   }
+  for (const auto& [f, hold] : held) {
+    if (hold) state_of[f] = MissionState::kHold;
+  }
+  // Walk every frame in order, as the live view saw them: bands, and the
+  // same events the live log and the ground station got.
+  MissionEventDetector detector;
+  std::map<int64_t, bool> walk;
+  for (const auto& [f, s] : state_of) walk[f] = true;
+  for (const auto& [f, s] : failsafe) walk[f] = true;
+  std::optional<MissionState> cur;
+  int64_t start = 0, last = 0;
+  for (const auto& [f, unused] : walk) {
+    (void)unused;
+    auto st = state_of.find(f);
+    if (st != state_of.end()) {
+      const std::string name = StateName(st->second);
+      ++frames_in_state[name];
+      if (!cur || *cur != st->second) {
+        if (cur) states.push_back({start, last, StateName(*cur)});
+        cur = st->second;
+        start = f;
+      }
+      last = f;
+    }
+    if (!cur) continue;  // nothing known yet
+    LiveFrame lf;
+    lf.frame_idx = f;
+    lf.t = fps > 0 ? (f - 1) / fps : -1;
+    lf.out.state = *cur;
+    auto fs_it = failsafe.find(f);
+    lf.failsafe = fs_it == failsafe.end() ? "" : fs_it->second;
+    lf.hold = held.count(f) && held[f];
+    for (const MissionEvent& e : detector.OnFrame(lf)) {
+      if (events.size() < kMaxEvents) events.push_back(e.ToJson());
+    }
+  }
+  if (cur) states.push_back({start, last, StateName(*cur)});
   // Capture events, in frame order among the others.
   for (const Json& c : caps) {
     CaptureRecord rec;

@@ -32,10 +32,12 @@ std::string MakeRun(const std::string& root, const std::string& name) {
   std::string ev = std::string(kHeader) + "\n";
   ev += Row(1, "SEARCH", 0) + "\n" + Row(2, "SEARCH", 0) + "\n" + Row(3, "APPROACH", 1) + "\n";
   ev += Row(4, "APPROACH", 1) + "\n" + Row(5, "CAPTURE", 0, 1) + "\n" + Row(6, "DONE", 0) + "\n";
+  ev += Row(9, "DONE", 0) + "\n";  // frames 7 and 8: the operator held (no controller step)
   WriteFileAtomic(dir + "/events.csv", ev);
   WriteFileAtomic(dir + "/safety.csv",
-                  "t_s,frame_idx,flags,forward,lateral,vertical,yaw_rate\n0.130,4,stale_perception,"
-                  "0,0,0,0\n");
+                  "t_s,frame_idx,flags,forward,lateral,vertical,yaw_rate\n"
+                  "0.130,4,clamp_speed|stale_perception,0,0,0,0\n"
+                  "0.230,7,abort,0,0,0,0\n0.260,8,abort,0,0,0,0\n");
   CaptureWriterOptions wo;
   wo.dir = dir + "/captures";
   CaptureWriter w(wo);
@@ -65,11 +67,11 @@ TEST(Review, ReadsTimelineEventsCapturesAndPlan) {
   const Json d = ReviewData(run, root);
   ASSERT_EQ(d["missions"].size(), 1u);
   const Json& m = d["missions"][0];
-  EXPECT_EQ(m["frames"], 6);
+  EXPECT_EQ(m["frames"], 7);
   EXPECT_NEAR(m["fps"].get<double>(), 30.0, 1e-6);
   EXPECT_EQ(m["states"], Json::parse(R"([[1,2,"SEARCH"],[3,4,"APPROACH"],[5,5,"CAPTURE"],)"
-                                     R"([6,6,"DONE"]])"));
-  EXPECT_EQ(m["commands"]["forward"], Json::parse("[0,0,1,1,0,0]"));
+                                     R"([6,6,"DONE"],[7,8,"HOLD"],[9,9,"DONE"]])"));
+  EXPECT_EQ(m["commands"]["forward"], Json::parse("[0,0,1,1,0,0,0]"));
   std::vector<std::string> texts;
   for (const Json& e : m["events"]) texts.push_back(e["text"]);
   const std::vector<std::string> want = {"doac: SEARCH",
@@ -78,7 +80,11 @@ TEST(Review, ReadsTimelineEventsCapturesAndPlan) {
                                          "doac: APPROACH -> CAPTURE",
                                          "doac: failsafe cleared",
                                          "doac: capture 1 id3 left ratio_threshold",
-                                         "doac: CAPTURE -> DONE"};
+                                         "doac: CAPTURE -> DONE",
+                                         "doac: DONE -> HOLD",
+                                         "doac: operator hold",
+                                         "doac: HOLD -> DONE",
+                                         "doac: operator resume"};
   EXPECT_EQ(texts, want);
   ASSERT_EQ(d["captures"].size(), 1u);
   const Json& c = d["captures"][0];

@@ -31,8 +31,8 @@ import urllib.request
 
 CHROMIUM = shutil.which('chromium') or '/usr/bin/chromium'
 CHROMEDRIVER = shutil.which('chromedriver') or '/usr/bin/chromedriver'
-SIM_SECONDS = 70   # mission length (real time)
-TIMEOUT_S = 100    # for the whole live part
+SIM_SECONDS = 45   # mission length (real time)
+TIMEOUT_S = 90     # for the whole live part
 
 
 def skip(why):
@@ -50,6 +50,7 @@ if not os.path.exists(CHROMIUM) or not os.path.exists(CHROMEDRIVER):
     skip('chromium / chromium-driver not installed (apt-get install chromium chromium-driver)')
 
 failures = []
+drivers = []  # quit at exit, whatever happened
 
 
 def check(ok, what):
@@ -78,7 +79,9 @@ def browser(work):
               '--user-data-dir=' + os.path.join(work, 'chromium-profile')]:
         opts.add_argument(a)
     service = Service(CHROMEDRIVER, log_path=os.path.join(work, 'chromedriver.log'))
-    return webdriver.Chrome(service=service, options=opts)
+    d = webdriver.Chrome(service=service, options=opts)
+    drivers.append(d)
+    return d
 
 
 def http(method, url, headers=None):
@@ -133,9 +136,11 @@ def main():
         check(img_w and img_w > 100, 'the video image is shown (%s px wide)' % img_w)
 
         # State and telemetry update.
-        first = stats()['lastState']
-        time.sleep(1.0)
-        later = stats()['lastState']
+        first, frames0 = stats()['lastState'], stats()['frames']
+        time.sleep(2.0)
+        later, frames1 = stats()['lastState'], stats()['frames']
+        print('     the page showed %.1f video frames a second' % ((frames1 - frames0) / 2.0),
+              flush=True)
         check(first and later and later['frame'] > first['frame'] and
               later['t'] > first['t'], 'state events keep coming (frame %s -> %s)' % (
                   first and first['frame'], later and later['frame']))
@@ -172,6 +177,7 @@ def main():
                                                          'yaw_rate')) else None)(
             json.loads(http('GET', base + '/api/state?token=' + token)[1])), 15, 0.05)
         check(moving is not None, 'the drone is being commanded before the hold')
+        speed_before = (moving['telemetry'] or {}).get('speed_mps')
         clicked = time.monotonic()
         driver.find_element(By.ID, 'hold').click()
 
@@ -185,10 +191,15 @@ def main():
         dt = time.monotonic() - clicked
         check(held is not None and dt <= 0.5,
               'hold with the token: zero velocity command %.3f s after the click' % dt)
-        time.sleep(1.5)
+        time.sleep(max(0.0, 0.5 - (time.monotonic() - clicked)))
+        st = json.loads(http('GET', base + '/api/state?token=' + token)[1])
+        print('     drone ground speed %s m/s at the click, %s m/s 0.5 s later (gusts included)' %
+              (speed_before, (st['telemetry'] or {}).get('speed_mps')), flush=True)
+        time.sleep(1.0)
         st = json.loads(http('GET', base + '/api/state?token=' + token)[1])
         speed = (st['telemetry'] or {}).get('speed_mps')
-        check(st['holding'] and st['state'] == 'HOLD',
+        check(st['holding'] and st['state'] == 'HOLD' and
+              all(st['command'][k] == 0 for k in ('forward', 'lateral', 'vertical', 'yaw_rate')),
               'the mission stays held (state %s, speed %s m/s after 1.5 s)' % (st['state'], speed))
         driver.save_screenshot(os.path.join(work, 'live-hold.png'))
         driver.find_element(By.ID, 'resume').click()
@@ -228,7 +239,6 @@ def main():
           len(driver.find_elements(By.CSS_SELECTOR, '.mission .log .event-state')) >= 1,
           'the review page shows the timeline and the state changes')
     driver.save_screenshot(os.path.join(work, 'review.png'))
-    driver.quit()
     if failures:
         print('%d check(s) failed' % len(failures))
         sys.exit(1)
@@ -236,4 +246,8 @@ def main():
 
 
 if __name__ == '__main__':
-    main()
+    try:
+        main()
+    finally:
+        for d in drivers:
+            d.quit()
