@@ -143,10 +143,22 @@ struct LiveServer::Impl {
   void Routes() {
     http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
       res.set_header("Cache-Control", "no-store");
-      if (Authorized(req)) return httplib::Server::HandlerResponse::Unhandled;
-      res.status = 403;
-      res.set_content("403 forbidden: missing or invalid access token\n", "text/plain");
-      return httplib::Server::HandlerResponse::Handled;
+      if (!Authorized(req)) {
+        res.status = 403;
+        res.set_content("403 forbidden: missing or invalid access token\n", "text/plain");
+        return httplib::Server::HandlerResponse::Handled;
+      }
+      // Hold and resume are answered here, before httplib would read a body:
+      // a POST without Content-Length (plain `curl -X POST`) would otherwise
+      // wait for the client to close the connection.
+      if (req.method == "POST" && (req.path == "/api/hold" || req.path == "/api/resume")) {
+        const bool on = req.path == "/api/hold";
+        live->RequestHold(on);
+        res.set_header("Connection", "close");  // any body it sent stays unread
+        res.set_content(Json{{"hold", on}}.dump(), "application/json");
+        return httplib::Server::HandlerResponse::Handled;
+      }
+      return httplib::Server::HandlerResponse::Unhandled;
     });
     http.Get("/", [this](const httplib::Request&, httplib::Response& res) {
       res.set_content(page, "text/html; charset=utf-8");
@@ -193,14 +205,6 @@ struct LiveServer::Impl {
                }
                res.set_content(std::move(bytes), "image/jpeg");
              });
-    auto hold = [this](bool on) {
-      return [this, on](const httplib::Request&, httplib::Response& res) {
-        live->RequestHold(on);
-        res.set_content(Json{{"hold", on}}.dump(), "application/json");
-      };
-    };
-    http.Post("/api/hold", hold(true));
-    http.Post("/api/resume", hold(false));
     http.Get("/api/events", [this](const httplib::Request& req, httplib::Response& res) {
       int64_t after_event =
           req.has_param("after") ? std::atoll(req.get_param_value("after").c_str()) : 0;

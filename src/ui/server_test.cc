@@ -1,7 +1,11 @@
 #include "ui/server.h"
 
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <httplib.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <opencv2/imgcodecs.hpp>
@@ -83,6 +87,28 @@ TEST_F(ServerTest, HoldAndResumeNeedTheToken) {
   r = client_->Post(WithToken("/api/resume"));
   EXPECT_EQ(r->status, 200);
   EXPECT_FALSE(live_.hold_requested());
+}
+
+TEST_F(ServerTest, HoldWithoutABodyIsAnsweredAtOnce) {
+  // `curl -X POST` sends no Content-Length; the answer must not wait for EOF.
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  timeval tv{5, 0};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<uint16_t>(server_->port()));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)), 0);
+  const std::string req =
+      std::string("POST /api/hold HTTP/1.1\r\nHost: x\r\nX-Doac-Token: ") + kToken + "\r\n\r\n";
+  ASSERT_EQ(write(fd, req.data(), req.size()), static_cast<ssize_t>(req.size()));
+  char buf[512];
+  const ssize_t n = read(fd, buf, sizeof(buf));  // returns before the 5 s timeout
+  close(fd);
+  ASSERT_GT(n, 0);
+  EXPECT_EQ(std::string(buf, n).rfind("HTTP/1.1 200", 0), 0u);
+  EXPECT_TRUE(live_.hold_requested());
 }
 
 TEST_F(ServerTest, FramesArriveAsNewestJpegs) {

@@ -234,11 +234,78 @@ function checkTable() {
   console.log('table: checked');
 }
 
+// 3. A simulated mission reports to a ground station (`doac sim --gcs`):
+// node-mavlink listens on UDP like QGroundControl and must decode the
+// mission's STATUSTEXT and one CAMERA_IMAGE_CAPTURED per capture written.
+async function missionToGcs() {
+  const dgram = require('dgram');
+  const { spawn } = require('child_process');
+  const sock = dgram.createSocket('udp4');
+  const chunks = [];
+  sock.on('message', m => chunks.push(m));
+  await new Promise(res => sock.bind(0, '127.0.0.1', res));
+  const out = path.join(work, 'gcs_sim');
+  fs.rmSync(out, { recursive: true, force: true });
+  const args = ['sim', '--seed', '3', '--duration', '40', '--out', out, '--gcs',
+    `udp://127.0.0.1:${sock.address().port}`];
+  const code = await new Promise(res => spawn(doac, args, { stdio: 'ignore' }).on('exit', res));
+  await new Promise(res => setTimeout(res, 200));  // the last datagrams
+  sock.close();
+  if (code !== 0) return fail(`gcs: doac ${args.join(' ')} exited ${code}`);
+  const { packets, crcErrors } = await splitWithNode(Buffer.concat(chunks));
+  if (crcErrors) fail(`gcs: ${crcErrors} CRC errors`);
+  const texts = [], images = [];
+  let heartbeats = 0;
+  for (const p of packets) {
+    const clazz = REGISTRY[p.header.msgid];
+    if (!clazz) continue;
+    const d = p.protocol.data(p.payload, clazz);
+    if (clazz.MSG_NAME === 'STATUSTEXT') texts.push(d);
+    if (clazz.MSG_NAME === 'CAMERA_IMAGE_CAPTURED') images.push(d);
+    if (clazz.MSG_NAME === 'HEARTBEAT') heartbeats++;
+    if (p.header.sysid !== 1 || p.header.compid !== 191) {
+      fail(`gcs: ${clazz.MSG_NAME} from ${p.header.sysid}/${p.header.compid}, want 1/191`);
+    }
+  }
+  const records = fs.readdirSync(path.join(out, 'captures')).filter(f => f.endsWith('.json'))
+    .map(f => JSON.parse(fs.readFileSync(path.join(out, 'captures', f), 'utf8')))
+    .sort((a, b) => a.frame - b.frame);
+  const text = t => String(t.text).replace(/\0+$/, '');
+  if (!heartbeats) fail('gcs: no HEARTBEAT');
+  if (!texts.some(t => /^doac: \w+ -> \w+$/.test(text(t)) && t.severity === 6)) {
+    fail('gcs: no state-change STATUSTEXT at INFO');
+  }
+  const capTexts = texts.filter(t => text(t).startsWith('doac: capture '));
+  if (capTexts.length !== records.length || capTexts.some(t => t.severity !== 5)) {
+    fail(`gcs: ${capTexts.length} capture STATUSTEXT (NOTICE) for ${records.length} captures`);
+  }
+  if (!texts.some(t => text(t).startsWith('doac: mission end'))) fail('gcs: no mission-end text');
+  if (!records.length) fail('gcs: the mission captured nothing (seed 3 should)');
+  if (images.length !== records.length) {
+    fail(`gcs: ${images.length} CAMERA_IMAGE_CAPTURED for ${records.length} captures`);
+  }
+  images.forEach((im, i) => {
+    const r = records[i];
+    if (!r) return;
+    if (im.imageIndex !== i + 1) fail(`gcs: image_index ${im.imageIndex}, want ${i + 1}`);
+    if (String(im.fileUrl).replace(/\0+$/, '') !== r.files.frame) {
+      fail(`gcs: file_url ${im.fileUrl}, want ${r.files.frame}`);
+    }
+    const lat = Math.round(r.telemetry.lat_deg * 1e7), lon = Math.round(r.telemetry.lon_deg * 1e7);
+    if (Math.abs(im.lat - lat) > 1 || Math.abs(im.lon - lon) > 1) {
+      fail(`gcs: capture ${i + 1} at ${im.lat},${im.lon}, record says ${lat},${lon}`);
+    }
+    if (im.captureResult !== 1) fail(`gcs: capture_result ${im.captureResult}`);
+  });
+  console.log(`gcs: ${texts.length} STATUSTEXT, ${images.length} CAMERA_IMAGE_CAPTURED checked`);
+}
+
 (async () => {
   checkTable();
   await doacToNode(false);
   await doacToNode(true);
   nodeToDoac();
+  await missionToGcs();
   if (failures) {
     console.error(`${failures} interop failure(s)`);
     process.exit(1);
