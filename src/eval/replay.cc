@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <algorithm>
 #include <map>
 #include <mutex>
 #include <opencv2/core.hpp>
@@ -13,6 +14,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "eval/events_log.h"
+#include "eval/run_folder.h"
 #include "media/capture_writer.h"
 #include "media/srt.h"
 #include "media/trace.h"
@@ -342,13 +344,42 @@ ReplayResult ReplayOne(const std::string& source, const std::string& name,
   return res;
 }
 
-std::vector<ReplayResult> Replay(const std::vector<std::string>& all_sources,
+std::vector<std::string> ExpandSources(const std::vector<std::string>& sources) {
+  std::vector<std::string> out;
+  for (const std::string& s : sources) {
+    std::error_code ec;
+    if (!fs::is_directory(s, ec)) {
+      out.push_back(s);
+      continue;
+    }
+    std::vector<std::string> traces;
+    bool images = false;
+    for (const auto& e : fs::directory_iterator(s, ec)) {
+      if (!e.is_regular_file(ec)) continue;
+      if (IsTraceSource(e.path().string())) traces.push_back(e.path().string());
+      if (IsImagePath(e.path().string())) images = true;
+    }
+    if (traces.empty()) {
+      out.push_back(s);  // an image folder (the video source says when it holds none)
+    } else if (images) {
+      throw Error(s + ": holds both images and traces (*.jsonl); give the traces as sources, or " +
+                  "a folder of images only");
+    } else {
+      std::sort(traces.begin(), traces.end());
+      out.insert(out.end(), traces.begin(), traces.end());
+    }
+  }
+  return out;
+}
+
+std::vector<ReplayResult> Replay(const std::vector<std::string>& given_sources,
                                  const ReplayOptions& opts_in) {
   ReplayOptions opts = opts_in;
   if (!opts.log) opts.log = DefaultLog;
-  if (all_sources.empty()) throw Error("replay: no SOURCE given");
+  if (given_sources.empty()) throw Error("replay: no SOURCE given");
   if (opts.out_dir.empty()) throw Error("--out: no output folder given");
   if (opts.jobs < 1) throw Error("--jobs " + std::to_string(opts.jobs) + ": must be at least 1");
+  const std::vector<std::string> all_sources = ExpandSources(given_sources);
   // Names over the whole list, so every shard names a source the same way.
   const std::vector<std::string> all_names = UniqueNames(all_sources);
   std::vector<size_t> picked;
@@ -359,7 +390,31 @@ std::vector<ReplayResult> Replay(const std::vector<std::string>& all_sources,
       picked.push_back(i);
     }
   }
-  MakeDirs(opts.out_dir);
+  RefuseOverwritingInput(opts.out_dir, all_sources, "--out");
+  // What would fail every source fails once, before the folder is touched.
+  {
+    Json cfg = opts.config.is_object() ? opts.config : Json::object();
+    if (!cfg.contains("mission") || !cfg["mission"].contains("class_names")) {
+      cfg["mission"]["class_names"] = Json::array();  // names come with each source
+      if (cfg["mission"].contains("classes")) cfg["mission"].erase("classes");
+    }
+    MakeController(opts.profile, cfg);
+    for (size_t i : picked) {
+      if (IsTraceSource(all_sources[i])) continue;
+      if (opts.perception.detector_path.empty()) {
+        throw Error(all_sources[i] + ": replaying a video needs --detector (and --pose for " +
+                    "poses); traces (*.jsonl) need neither");
+      }
+      MakePerceiver(opts.perception);  // a bad model file is named once
+      break;
+    }
+  }
+  RunFolderOptions rfo;
+  rfo.dir = opts.out_dir;
+  rfo.shard_k = opts.shard_k;
+  rfo.shard_n = opts.shard_n;
+  rfo.log = opts.log;
+  RunFolder folder(rfo);
 
   std::vector<ReplayResult> results(picked.size());
   std::vector<std::string> errors(picked.size());
@@ -368,8 +423,10 @@ std::vector<ReplayResult> Replay(const std::vector<std::string>& all_sources,
     for (size_t j = next++; j < picked.size(); j = next++) {
       const size_t i = picked[j];
       try {
+        folder.BeginSource(all_names[i]);
         results[j] = ReplayOne(all_sources[i], all_names[i], opts);
         const ReplayResult& r = results[j];
+        folder.FinishSource(r.name, r.summary);
         char buf[256];
         std::snprintf(buf, sizeof buf,
                       "replay: %s: %lld frames, %s at frame %lld (%.2f s, %.0f fps)",
@@ -379,6 +436,11 @@ std::vector<ReplayResult> Replay(const std::vector<std::string>& all_sources,
         opts.log(buf);
       } catch (const std::exception& e) {
         errors[j] = e.what();
+        try {
+          folder.FailSource(all_names[i]);
+        } catch (const std::exception& e2) {
+          opts.log(std::string("replay: ") + e2.what());
+        }
         opts.log(std::string("replay: ") + all_sources[i] + ": failed: " + e.what());
       }
     }
@@ -389,21 +451,11 @@ std::vector<ReplayResult> Replay(const std::vector<std::string>& all_sources,
   work();
   for (auto& t : pool) t.join();
 
-  std::vector<SummaryRow> rows;
   int failed = 0;
   std::string first_error;
   for (size_t j = 0; j < picked.size(); ++j) {
-    if (errors[j].empty()) {
-      rows.push_back(results[j].summary);
-    } else if (failed++ == 0) {
-      first_error = errors[j];
-    }
+    if (!errors[j].empty() && failed++ == 0) first_error = errors[j];
   }
-  const std::string summary_name = opts.shard_n > 1
-                                       ? "summary-shard-" + std::to_string(opts.shard_k) + "-of-" +
-                                             std::to_string(opts.shard_n) + ".csv"
-                                       : "summary.csv";
-  WriteSummaryCsv((fs::path(opts.out_dir) / summary_name).string(), rows);
   if (failed) {
     throw Error(first_error + (failed > 1
                                    ? " (and " + std::to_string(failed - 1) + " more failed sources)"

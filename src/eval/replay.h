@@ -54,9 +54,18 @@ bool IsTraceSource(const std::string& source);
 ReplayResult ReplayOne(const std::string& source, const std::string& name,
                        const ReplayOptions& opts);
 
-// Replays the shard's sources (in parallel with opts.jobs) and writes the
-// summary. Distinct output names are derived from the file stems. Results
-// are in source order. A source that fails throws after the others finish.
+// `sources` with each folder of traces (*.jsonl) replaced by its traces, in
+// name order; other folders (images) stay. Throws doac::Error for a folder
+// holding both.
+std::vector<std::string> ExpandSources(const std::vector<std::string>& sources);
+
+// Replays the shard's sources (in parallel with opts.jobs) into the run
+// folder opts.out_dir (eval/run_folder.h: one writer at a time, the summary
+// updated atomically after every finished source, merged with the rows of
+// earlier runs). Distinct output names are derived from the file stems.
+// Results are in source order. What would fail every source (an unknown
+// profile, a bad config or model, --out naming an input) throws before the
+// folder is touched; a source that fails throws after the others finish.
 std::vector<ReplayResult> Replay(const std::vector<std::string>& sources,
                                  const ReplayOptions& opts);
 

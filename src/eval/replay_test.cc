@@ -348,7 +348,7 @@ TEST(Replay, BadInputsAreOneLineErrors) {
   }
   WriteFileAtomic((dir / "broken.jsonl").string(),
                   "{\"doac_trace\": 1, \"width\": 10, "
-                  "\"height\": 10}\n{\"frame\": 1, ");
+                  "\"height\": 10}\n{\"frame\": 1, \n");  // not the last line: not a torn write
   try {
     Replay({(dir / "broken.jsonl").string()}, o);
     FAIL();

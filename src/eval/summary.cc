@@ -12,10 +12,12 @@
 namespace doac {
 namespace {
 
-constexpr const char* kHeader = "video,frame,capture_type,bbox_w,bbox_h,det_conf";
+constexpr const char* kHeader6 = "video,frame,capture_type,bbox_w,bbox_h,det_conf";
+constexpr const char* kHeader =
+    "video,frame,capture_type,bbox_w,bbox_h,det_conf,frames_decoded,frames_expected";
 
 std::string Quote(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
   std::string q = "\"";
   for (char c : s) {
     if (c == '"') q += '"';
@@ -24,29 +26,41 @@ std::string Quote(const std::string& s) {
   return q + "\"";
 }
 
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> out(1);
+// One CSV record from `text` at `*pos` (RFC 4180: a quoted field may hold
+// commas, quotes and newlines). Advances *pos past the record and counts the
+// newlines it crossed in *lines. False at the end of the text.
+bool NextRecord(const std::string& text, size_t* pos, int* lines,
+                std::vector<std::string>* fields) {
+  if (*pos >= text.size()) return false;
+  fields->assign(1, std::string());
   bool quoted = false;
-  for (size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
+  size_t i = *pos;
+  for (; i < text.size(); ++i) {
+    const char c = text[i];
     if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        out.back() += '"';
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
+        fields->back() += '"';
         ++i;
       } else if (c == '"') {
         quoted = false;
       } else {
-        out.back() += c;
+        if (c == '\n') ++*lines;
+        fields->back() += c;
       }
     } else if (c == '"') {
       quoted = true;
     } else if (c == ',') {
-      out.emplace_back();
+      fields->emplace_back();
+    } else if (c == '\n') {
+      ++*lines;
+      ++i;
+      break;
     } else if (c != '\r') {
-      out.back() += c;
+      fields->back() += c;
     }
   }
-  return out;
+  *pos = i;
+  return true;
 }
 
 std::string Fmt(const char* fmt, double v) {
@@ -66,7 +80,22 @@ double ParseNum(const std::string& s, const std::string& where) {
   }
 }
 
+int64_t ParseCount(const std::string& s, const std::string& where) {
+  if (s.empty()) return -1;
+  const double v = ParseNum(s, where);
+  if (v < 0 || v != static_cast<double>(static_cast<int64_t>(v))) {
+    throw Error(where + ": \"" + s + "\" is not a frame count");
+  }
+  return static_cast<int64_t>(v);
+}
+
+std::string CountText(int64_t n) { return n < 0 ? "" : std::to_string(n); }
+
 }  // namespace
+
+bool IsDamaged(const SummaryRow& r) {
+  return r.frames_expected > 0 && r.frames_decoded >= 0 && r.frames_decoded < r.frames_expected;
+}
 
 bool IsSuccess(const std::string& t) { return t == "ratio_threshold" || t == "abs_500x500"; }
 bool IsTimeout(const std::string& t) { return t == "timeout_best_effort"; }
@@ -75,7 +104,8 @@ std::string SummaryCsv(const std::vector<SummaryRow>& rows) {
   std::string s = std::string(kHeader) + "\n";
   for (const SummaryRow& r : rows) {
     s += Quote(r.video) + "," + std::to_string(r.frame) + "," + Quote(r.capture_type) + "," +
-         Fmt("%.1f", r.bbox_w) + "," + Fmt("%.1f", r.bbox_h) + "," + Fmt("%.4f", r.det_conf) + "\n";
+         Fmt("%.1f", r.bbox_w) + "," + Fmt("%.1f", r.bbox_h) + "," + Fmt("%.4f", r.det_conf) + "," +
+         CountText(r.frames_decoded) + "," + CountText(r.frames_expected) + "\n";
   }
   return s;
 }
@@ -85,23 +115,32 @@ void WriteSummaryCsv(const std::string& path, const std::vector<SummaryRow>& row
 }
 
 std::vector<SummaryRow> ReadSummaryCsv(const std::string& path) {
-  std::istringstream in(ReadFile(path));
-  std::string line;
-  int line_no = 0;
+  const std::string text = ReadFile(path);
+  size_t pos = 0;
+  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) pos = 3;  // UTF-8 BOM (spreadsheets)
+  int line = 1;
+  std::vector<std::string> f;
   std::vector<SummaryRow> rows;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const std::string where = path + ":" + std::to_string(line_no);
-    if (line_no == 1) {
-      if (line != kHeader)
+  size_t columns = 0;
+  bool header = true;
+  while (true) {
+    const int first_line = line;
+    if (!NextRecord(text, &pos, &line, &f)) break;
+    const std::string where = path + ":" + std::to_string(first_line);
+    if (header) {
+      std::string joined;
+      for (size_t k = 0; k < f.size(); ++k) joined += (k ? "," : "") + f[k];
+      if (joined != kHeader && joined != kHeader6) {
         throw Error(where + ": not a summary.csv (expected \"" + kHeader + "\")");
+      }
+      columns = f.size();
+      header = false;
       continue;
     }
-    if (line.empty()) continue;
-    const auto f = SplitCsv(line);
-    if (f.size() != 6) {
-      throw Error(where + ": expected 6 fields, got " + std::to_string(f.size()));
+    if (f.size() == 1 && f[0].empty()) continue;  // blank line
+    if (f.size() != columns) {
+      throw Error(where + ": expected " + std::to_string(columns) + " fields, got " +
+                  std::to_string(f.size()));
     }
     SummaryRow r;
     r.video = f[0];
@@ -110,15 +149,55 @@ std::vector<SummaryRow> ReadSummaryCsv(const std::string& path) {
     r.bbox_w = ParseNum(f[3], where);
     r.bbox_h = ParseNum(f[4], where);
     r.det_conf = ParseNum(f[5], where);
+    if (columns == 8) {
+      r.frames_decoded = ParseCount(f[6], where);
+      r.frames_expected = ParseCount(f[7], where);
+    }
     rows.push_back(r);
   }
-  if (line_no == 0) throw Error(path + ": empty file (not a summary.csv)");
+  if (header) throw Error(path + ": empty file (not a summary.csv)");
   return rows;
+}
+
+void MarkSourceFinished(const std::string& source_dir, const SummaryRow& row) {
+  WriteSummaryCsv((std::filesystem::path(source_dir) / kSourceRowFile).string(), {row});
+}
+
+void ForgetFinishedSource(const std::string& source_dir) {
+  std::error_code ec;
+  std::filesystem::remove(std::filesystem::path(source_dir) / kSourceRowFile, ec);
+}
+
+std::vector<FinishedSource> ListFinishedSources(const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  std::vector<FinishedSource> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(out_dir, ec)) {
+    std::error_code e2;
+    if (!e.is_directory(e2)) continue;
+    const fs::path rec = e.path() / kSourceRowFile;
+    if (!fs::is_regular_file(rec, e2)) continue;
+    const std::vector<SummaryRow> rows = ReadSummaryCsv(rec.string());
+    if (rows.size() != 1) {
+      throw Error(rec.string() + ": expected one row, got " + std::to_string(rows.size()));
+    }
+    out.push_back({e.path().string(), rows[0]});
+  }
+  std::sort(out.begin(), out.end(), [](const FinishedSource& a, const FinishedSource& b) {
+    return a.row.video < b.row.video;
+  });
+  return out;
 }
 
 std::vector<SummaryRow> CollectSummaries(const std::vector<std::string>& paths) {
   namespace fs = std::filesystem;
-  std::vector<std::string> files;
+  // video -> (row, the file it came from)
+  std::map<std::string, std::pair<SummaryRow, std::string>> by_video;
+  auto add = [&](const SummaryRow& r, const std::string& from) {
+    auto [it, inserted] = by_video.emplace(r.video, std::make_pair(r, from));
+    if (!inserted)
+      throw Error(from + ": video \"" + r.video + "\" is also in " + it->second.second);
+  };
   for (const std::string& p : paths) {
     std::error_code ec;
     if (fs::is_directory(p, ec)) {
@@ -126,27 +205,40 @@ std::vector<SummaryRow> CollectSummaries(const std::vector<std::string>& paths) 
       for (const auto& e : fs::directory_iterator(p, ec)) {
         const std::string name = e.path().filename().string();
         if (e.is_regular_file() &&
-            (name == "summary.csv" ||
+            (name == "summary.csv" || name == kSourceRowFile ||
              (name.rfind("summary-shard-", 0) == 0 && e.path().extension() == ".csv"))) {
           found.push_back(e.path().string());
         }
       }
-      if (found.empty()) throw Error(p + ": no summary.csv or summary-shard-*.csv in this folder");
       std::sort(found.begin(), found.end());
-      files.insert(files.end(), found.begin(), found.end());
+      const std::vector<FinishedSource> finished = ListFinishedSources(p);
+      if (found.empty() && finished.empty()) {
+        throw Error(p + ": no finished source here (no summary.csv, summary-shard-*.csv or " +
+                    "*/" + kSourceRowFile + ")");
+      }
+      // A finished source's own row is the newest word on it: it replaces
+      // what the folder's summary files say about the same video.
+      std::map<std::string, std::string> own;
+      for (const FinishedSource& s : finished) {
+        own[s.row.video] = (fs::path(s.dir) / kSourceRowFile).string();
+      }
+      std::map<std::string, std::pair<SummaryRow, std::string>> folder;
+      for (const std::string& f : found) {
+        for (const SummaryRow& r : ReadSummaryCsv(f)) {
+          if (own.count(r.video)) continue;
+          auto [it, inserted] = folder.emplace(r.video, std::make_pair(r, f));
+          if (!inserted) {
+            throw Error(f + ": video \"" + r.video + "\" is also in " + it->second.second);
+          }
+        }
+      }
+      for (const FinishedSource& s : finished)
+        folder.emplace(s.row.video, std::make_pair(s.row, own[s.row.video]));
+      for (const auto& [video, rf] : folder) add(rf.first, rf.second);
     } else if (fs::is_regular_file(p, ec)) {
-      files.push_back(p);
+      for (const SummaryRow& r : ReadSummaryCsv(p)) add(r, p);
     } else {
       throw Error(p + ": no such file or folder");
-    }
-  }
-  std::map<std::string, std::pair<SummaryRow, std::string>> by_video;
-  for (const std::string& f : files) {
-    for (const SummaryRow& r : ReadSummaryCsv(f)) {
-      auto [it, inserted] = by_video.emplace(r.video, std::make_pair(r, f));
-      if (!inserted) {
-        throw Error(f + ": video \"" + r.video + "\" is also in " + it->second.second);
-      }
     }
   }
   std::vector<SummaryRow> rows;
@@ -222,6 +314,14 @@ std::string FormatSummary(const std::vector<SummaryRow>& rows) {
        Fmt("%.1f", s.mean_w_timeout) + "x" + Fmt("%.1f", s.mean_h_timeout) + " px");
   pair("mean detector confidence", s.success, s.timeout, Fmt("%.2f", s.mean_conf_success),
        Fmt("%.2f", s.mean_conf_timeout));
+  for (const auto& r : rows) {
+    if (!IsDamaged(r)) continue;
+    std::snprintf(buf, sizeof buf,
+                  "damaged video: %s: decoded %lld of the %lld frames it declares\n",
+                  r.video.c_str(), static_cast<long long>(r.frames_decoded),
+                  static_cast<long long>(r.frames_expected));
+    out += buf;
+  }
   return out;
 }
 

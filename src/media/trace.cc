@@ -1,6 +1,9 @@
 #include "media/trace.h"
 
+#include <cctype>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <set>
 
 #include "core/config.h"
@@ -33,8 +36,12 @@ std::array<int, kNumPoses> PoseMapping(const std::vector<std::string>& names,
   return map;
 }
 
-// Shortest text that reads back as the same float.
+// Shortest text that reads back as the same float; null when not finite.
 void AppendNumber(std::string* s, double v) {
+  if (!std::isfinite(v)) {
+    s->append("null");
+    return;
+  }
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.9g", v);
   s->append(buf);
@@ -43,6 +50,58 @@ void AppendNumber(std::string* s, double v) {
 double Num(const Json& j, const std::string& where) {
   if (!j.is_number()) throw Error(where + " must be a number");
   return j.get<double>();
+}
+
+// A number, or NaN for null (what a NaN/Infinity literal was repaired to).
+double NumOrNan(const Json& j, const std::string& where) {
+  if (j.is_null()) return std::nan("");
+  return Num(j, where);
+}
+
+// `line` with NaN and Infinity literals outside strings ("nan", "-nan",
+// "NaN", "inf", "-Infinity", ...; not JSON, but what printf writes) replaced
+// by null. False when there were none.
+bool RepairNonFiniteLiterals(const std::string& line, std::string* out) {
+  out->clear();
+  out->reserve(line.size());
+  bool in_string = false, changed = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (in_string) {
+      out->push_back(c);
+      if (c == '\\' && i + 1 < line.size()) {
+        out->push_back(line[++i]);
+      } else if (c == '"') {
+        in_string = false;
+      }
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+      out->push_back(c);
+      continue;
+    }
+    size_t j = i;
+    if ((c == '-' || c == '+') && j + 1 < line.size()) ++j;
+    if (std::isalpha(static_cast<unsigned char>(line[j]))) {
+      size_t k = j;
+      while (k < line.size() && std::isalpha(static_cast<unsigned char>(line[k]))) ++k;
+      std::string word = line.substr(j, k - j);
+      for (char& w : word) w = static_cast<char>(std::tolower(static_cast<unsigned char>(w)));
+      if (word == "nan" || word == "inf" || word == "infinity") {
+        if (k < line.size() && line[k] == '(') {  // "-nan(ind)"
+          const size_t close = line.find(')', k);
+          if (close != std::string::npos) k = close + 1;
+        }
+        out->append("null");
+        changed = true;
+        i = k - 1;
+        continue;
+      }
+    }
+    out->push_back(c);
+  }
+  return changed;
 }
 
 }  // namespace
@@ -109,7 +168,10 @@ void TraceWriter::Write(const TraceFrame& f) { Write(f.frame, f.t, f.detections)
 
 void TraceWriter::Close() { out_.Close(); }
 
-TraceReader::TraceReader(const std::string& path) : path_(path), in_(path) {
+TraceReader::TraceReader(const std::string& path, Log log)
+    : path_(path), log_(std::move(log)), sanitizer_(path, log_), in_(path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a folder, not a trace");
   if (!in_) throw Error(path + ": cannot open trace");
   while (std::getline(in_, line_)) {
     ++line_no_;
@@ -136,7 +198,22 @@ TraceReader::TraceReader(const std::string& path) : path_(path), in_(path) {
     header_.source = j.value("source", std::string());
     header_.width = j.value("width", 0);
     header_.height = j.value("height", 0);
-    header_.fps = j.value("fps", 0.0);
+    if (j.contains("fps")) {
+      const Json& fps = j.at("fps");
+      const double v = fps.is_number() ? fps.get<double>() : std::nan("");
+      if (std::isfinite(v) && v > 0 && v <= 1000) {
+        header_.fps = v;
+      } else {
+        Warn(where + ": \"fps\": " + fps.dump() +
+             " is not a frame rate in (0, 1000]; ignored (frame times come from \"t\", the "
+             "video or 30 fps)");
+      }
+    }
+    if (header_.width < 0 || header_.height < 0 || header_.width > 100000 ||
+        header_.height > 100000) {
+      throw Error(where + ": frame size " + std::to_string(header_.width) + "x" +
+                  std::to_string(header_.height) + " is not a video's (width/height in 0..100000)");
+    }
     if (j.contains("pose_classes")) {
       header_.pose_classes = j.at("pose_classes").get<std::vector<std::string>>();
     }
@@ -153,16 +230,44 @@ TraceReader::TraceReader(const std::string& path) : path_(path), in_(path) {
   file_to_canon_ = PoseMapping(header_.pose_classes, where);
 }
 
+void TraceReader::Warn(const std::string& line) const {
+  if (log_) {
+    log_(line);
+  } else {
+    std::fprintf(stderr, "%s\n", line.c_str());
+  }
+}
+
 bool TraceReader::Next(TraceFrame* f) {
-  while (std::getline(in_, line_)) {
+  while (!torn_ && std::getline(in_, line_)) {
     ++line_no_;
     if (line_.find_first_not_of(" \t\r") == std::string::npos) continue;
     const std::string where = path_ + ":" + std::to_string(line_no_);
     Json j;
     try {
       j = Json::parse(line_);
-    } catch (const Json::exception&) {
-      throw Error(where + ": not a JSON line (truncated trace?)");
+    } catch (const Json::exception& e) {
+      std::string repaired;
+      bool ok = false;
+      if (RepairNonFiniteLiterals(line_, &repaired)) {
+        try {
+          j = Json::parse(repaired);
+          ok = true;
+        } catch (const Json::exception&) {
+        }
+      }
+      if (!ok) {
+        if (in_.eof()) {  // the last line, without its newline: a torn write
+          torn_ = true;
+          Warn(where + ": torn last line (no newline: the write was interrupted); replaying the " +
+               std::to_string(frames_read_) + " frames before it");
+          break;
+        }
+        std::string why = e.what();
+        const size_t colon = why.find("]");
+        if (colon != std::string::npos) why = why.substr(colon + 2);  // drop "[json.exception..]"
+        throw Error(where + ": not a JSON line: " + why);
+      }
     }
     if (!j.is_object()) throw Error(where + ": expected a JSON object");
     auto fit = j.find("frame");
@@ -176,11 +281,16 @@ bool TraceReader::Next(TraceFrame* f) {
                   std::to_string(last_frame_) + " (frames must increase)");
     }
     last_frame_ = f->frame;
+    const double derived_t = header_.fps > 0 ? (f->frame - 1) / header_.fps : 0;
     auto tit = j.find("t");
+    f->t = derived_t;
     if (tit != j.end()) {
-      f->t = Num(*tit, where + ": \"t\"");
-    } else {
-      f->t = header_.fps > 0 ? (f->frame - 1) / header_.fps : 0;
+      const double t = NumOrNan(*tit, where + ": \"t\"");
+      if (std::isfinite(t) && t >= 0 && t <= 1e7) {
+        f->t = t;
+      } else {
+        sanitizer_.Count("frame time", "non-finite, negative or beyond 1e7 s");
+      }
     }
     f->detections.clear();
     auto dit = j.find("detections");
@@ -197,22 +307,26 @@ bool TraceReader::Next(TraceFrame* f) {
         if (b == dj.end() || !b->is_array() || b->size() != 4) {
           throw Error(dw + ": \"xyxy\" must be 4 numbers");
         }
-        for (const Json& v : *b) {
-          if (!v.is_number()) throw Error(dw + ": \"xyxy\" must be 4 numbers");
+        float xyxy[4];
+        for (int q = 0; q < 4; ++q) {
+          const Json& v = (*b)[q];
+          if (!v.is_number() && !v.is_null()) throw Error(dw + ": \"xyxy\" must be 4 numbers");
+          xyxy[q] = static_cast<float>(NumOrNan(v, dw));
         }
-        d.box = {(*b)[0].get<float>(), (*b)[1].get<float>(), (*b)[2].get<float>(),
-                 (*b)[3].get<float>()};
-        if (!std::isfinite(d.box.x1) || !std::isfinite(d.box.y1) || !std::isfinite(d.box.x2) ||
-            !std::isfinite(d.box.y2)) {
-          throw Error(dw + ": \"xyxy\" must be finite");
-        }
+        d.box = {xyxy[0], xyxy[1], xyxy[2], xyxy[3]};
         auto c = dj.find("conf");
         if (c == dj.end()) throw Error(dw + ": missing \"conf\"");
-        d.conf = static_cast<float>(Num(*c, dw + ": \"conf\""));
+        d.conf = static_cast<float>(NumOrNan(*c, dw + ": \"conf\""));
         auto k = dj.find("cls");
-        if (k != dj.end()) {
+        if (k != dj.end() && !k->is_null()) {
           if (!k->is_number_integer()) throw Error(dw + ": \"cls\" must be an integer");
-          d.cls = k->get<int>();
+          const int64_t cls = k->get<int64_t>();
+          if (cls < 0 || cls > 1000000 ||
+              (k->is_number_unsigned() && k->get<uint64_t>() > 1000000u)) {
+            sanitizer_.Count("detection", "class id outside [0, 1e6]");
+            continue;
+          }
+          d.cls = static_cast<int>(cls);
         }
         auto p = dj.find("pose");
         if (p != dj.end() && !p->is_null()) {
@@ -222,22 +336,28 @@ bool TraceReader::Next(TraceFrame* f) {
           PoseProbs probs{};
           for (int i = 0; i < kNumPoses; ++i) {
             const Json& v = (*p)[i];
-            if (!v.is_number()) throw Error(dw + ": \"pose\" must be 8 probabilities");
-            probs[file_to_canon_[i]] = v.get<float>();
+            if (!v.is_number() && !v.is_null()) {
+              throw Error(dw + ": \"pose\" must be 8 probabilities");
+            }
+            probs[file_to_canon_[i]] = static_cast<float>(NumOrNan(v, dw));
           }
           d.pose = probs;
         }
         f->detections.push_back(std::move(d));
       }
     }
+    sanitizer_.Clean(&f->detections, header_.width, header_.height);
+    ++frames_read_;
     return true;
   }
   if (in_.bad()) throw Error(path_ + ": read failed");
+  sanitizer_.ReportOnce();
   return false;
 }
 
-std::vector<TraceFrame> ReadTrace(const std::string& path, TraceHeader* header) {
-  TraceReader r(path);
+std::vector<TraceFrame> ReadTrace(const std::string& path, TraceHeader* header,
+                                  TraceReader::Log log) {
+  TraceReader r(path, std::move(log));
   if (header) *header = r.header();
   std::vector<TraceFrame> frames;
   TraceFrame f;

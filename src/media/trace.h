@@ -17,11 +17,13 @@
 #include <array>
 #include <cstdint>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "core/atomic_file.h"
+#include "core/sanitize.h"
 #include "core/types.h"
 
 namespace doac {
@@ -43,8 +45,10 @@ struct TraceFrame {
   std::vector<Detection> detections;  // pose in canonical order
 };
 
-// Writes a trace line by line; each line is flushed as it is written, so an
-// interrupted `doac trace` leaves a valid prefix.
+// Writes a trace line by line; each line is written whole as soon as it is
+// written, so an interrupted `doac trace` leaves a valid prefix (and a full
+// disk a valid prefix plus an error, see LineWriter). A non-finite value is
+// written as null (valid JSON; the reader drops what holds it).
 class TraceWriter {
  public:
   // Throws doac::Error when `path` can't be written or the header's
@@ -63,26 +67,48 @@ class TraceWriter {
 
 // Streams a trace. Every error names the file and line:
 //   "run.jsonl:17: detection 2: \"xyxy\" must be 4 numbers".
+// Values are checked where they enter (core/sanitize.h): detections with a
+// non-finite, inverted or absurd box, a conf outside [0, 1] or a class id
+// outside [0, 1e6] are dropped, pose vectors that are not probabilities are
+// dropped, a frame time that is non-finite, negative or beyond 1e7 s is
+// replaced by (frame - 1) / fps; NaN and Infinity literals (not JSON; older
+// doac wrote them) read as non-finite values. A header fps that is not in
+// (0, 1000] is ignored. A last line without its newline that is not JSON is a
+// torn write: the frames before it are read, with one warning. What was
+// dropped is reported once, at the end of the trace, through `log`
+// (default: stderr).
 class TraceReader {
  public:
-  explicit TraceReader(const std::string& path);
+  using Log = std::function<void(const std::string&)>;
+  explicit TraceReader(const std::string& path, Log log = {});
   const TraceHeader& header() const { return header_; }
   // Reads the next frame; false at the end of the file. Blank lines are skipped.
   bool Next(TraceFrame* frame);
   const std::string& path() const { return path_; }
+  // Values dropped so far (see above).
+  int64_t dropped() const { return sanitizer_.dropped(); }
+  // True when the trace ended in a torn line (see above).
+  bool torn() const { return torn_; }
 
  private:
+  void Warn(const std::string& line) const;
+
   std::string path_;
+  Log log_;
+  PerceptionSanitizer sanitizer_;
+  bool torn_ = false;
   std::ifstream in_;
   int64_t line_no_ = 0;
   int64_t last_frame_ = 0;
+  int64_t frames_read_ = 0;
   TraceHeader header_;
   std::array<int, kNumPoses> file_to_canon_{};
   std::string line_;
 };
 
 // Reads a whole trace into memory.
-std::vector<TraceFrame> ReadTrace(const std::string& path, TraceHeader* header = nullptr);
+std::vector<TraceFrame> ReadTrace(const std::string& path, TraceHeader* header = nullptr,
+                                  TraceReader::Log log = {});
 
 // Header and frame lines as JSON text (what the writer writes); exposed for tests.
 std::string TraceHeaderLine(const TraceHeader& header);

@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "core/atomic_file.h"
+#include "core/config.h"
 #include "core/error.h"
 
 namespace doac {
@@ -96,9 +98,12 @@ TEST(Trace, ErrorsNameFileAndLine) {
             std::string::npos)
       << ErrorOf(p1);
 
-  const std::string p2 = TmpPath("truncated.jsonl");
-  WriteFileAtomic(p2, hdr + "{\"frame\": 1, \"detections\": []}\n{\"frame\": 2, \"dete");
-  EXPECT_NE(ErrorOf(p2).find("truncated.jsonl:3: not a JSON line"), std::string::npos);
+  // Not JSON, and not the last line: an error (a torn write is only ever last).
+  const std::string p2 = TmpPath("garbled.jsonl");
+  WriteFileAtomic(
+      p2, hdr + "{\"frame\": 1, \"detections\": []}\n{\"frame\": 2, \"dete\n" + "{\"frame\": 3}\n");
+  EXPECT_NE(ErrorOf(p2).find("garbled.jsonl:3: not a JSON line: "), std::string::npos)
+      << ErrorOf(p2);
 
   const std::string p3 = TmpPath("order.jsonl");
   WriteFileAtomic(p3, hdr + "{\"frame\": 2, \"detections\": []}\n{\"frame\": 2}\n");
@@ -137,6 +142,131 @@ TEST(Trace, MissingTimeFollowsFps) {
   const auto f = ReadTrace(p);
   ASSERT_EQ(f.size(), 1u);
   EXPECT_DOUBLE_EQ(f[0].t, 1.0);
+}
+
+// Collects what a reader logs.
+struct Logged {
+  std::vector<std::string> lines;
+  TraceReader::Log log() {
+    return [this](const std::string& l) { lines.push_back(l); };
+  }
+};
+
+const char* kHdr = "{\"doac_trace\": 1, \"width\": 100, \"height\": 100, \"fps\": 10}\n";
+
+TEST(Trace, TornLastLineReadsItsPrefixWithOneWarning) {
+  const std::string p = TmpPath("torn.jsonl");
+  WriteFileAtomic(p, std::string(kHdr) + "{\"frame\": 1, \"detections\": []}\n" +
+                         "{\"frame\": 2, \"detections\": []}\n{\"frame\": 3, \"detec");
+  Logged logged;
+  const auto frames = ReadTrace(p, nullptr, logged.log());
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[1].frame, 2);
+  ASSERT_EQ(logged.lines.size(), 1u);
+  EXPECT_NE(logged.lines[0].find("torn.jsonl:4: torn last line"), std::string::npos)
+      << logged.lines[0];
+  EXPECT_NE(logged.lines[0].find("the 2 frames before it"), std::string::npos);
+}
+
+TEST(Trace, NonFiniteDetectionsAreNeverWrittenAndReadAsDropped) {
+  const std::string p = TmpPath("nan.jsonl");
+  TraceHeader h;
+  h.width = 100;
+  h.height = 100;
+  h.fps = 10;
+  {
+    TraceWriter w(p, h);
+    Detection bad;
+    bad.box = {std::nanf(""), 1, 20, 20};
+    bad.conf = 0.9f;
+    Detection good;
+    good.box = {10, 10, 50, 60};
+    good.conf = 0.8f;
+    w.Write(1, 0.0, {bad, good});
+  }
+  const std::string text = ReadFile(p);
+  EXPECT_EQ(text.find("nan"), std::string::npos) << text;  // valid JSON: null
+  EXPECT_TRUE(Json::parse(text.substr(text.find('\n') + 1)).is_object());
+  Logged logged;
+  const auto frames = ReadTrace(p, nullptr, logged.log());
+  ASSERT_EQ(frames.size(), 1u);
+  ASSERT_EQ(frames[0].detections.size(), 1u);
+  EXPECT_FLOAT_EQ(frames[0].detections[0].box.y2, 60);
+  ASSERT_EQ(logged.lines.size(), 1u);
+  EXPECT_NE(logged.lines[0].find("nan.jsonl: dropped 1 detection (1 non-finite box)"),
+            std::string::npos)
+      << logged.lines[0];
+}
+
+TEST(Trace, NanLiteralsOfOlderTracesReplay) {
+  // What doac used to write for a detector that output NaN.
+  const std::string p = TmpPath("oldnan.jsonl");
+  WriteFileAtomic(p, std::string(kHdr) +
+                         "{\"frame\": 1, \"t\": 0, \"detections\": [{\"xyxy\": [-nan, 2, 30, "
+                         "40], \"conf\": 0.5, \"cls\": 0}, {\"xyxy\": [1, 2, 30, 40], \"conf\": "
+                         "0.5, \"cls\": 0, \"pose\": [NaN, 0, 0, 0, 0, 0, 0, 1]}]}\n"
+                         "{\"frame\": 2, \"t\": inf, \"detections\": []}\n");
+  Logged logged;
+  const auto frames = ReadTrace(p, nullptr, logged.log());
+  ASSERT_EQ(frames.size(), 2u);
+  ASSERT_EQ(frames[0].detections.size(), 1u);
+  EXPECT_FALSE(frames[0].detections[0].pose.has_value());  // not probabilities
+  EXPECT_DOUBLE_EQ(frames[1].t, 0.1);                      // from fps
+  ASSERT_EQ(logged.lines.size(), 1u);
+  EXPECT_NE(logged.lines[0].find("1 detection (1 non-finite box)"), std::string::npos)
+      << logged.lines[0];
+  EXPECT_NE(logged.lines[0].find("1 pose vector (1 not probabilities)"), std::string::npos);
+  EXPECT_NE(logged.lines[0].find("1 frame time"), std::string::npos);
+}
+
+TEST(Trace, OutOfRangeValuesAreDroppedCountedAndReportedOnce) {
+  const std::string p = TmpPath("range.jsonl");
+  auto det = [](const std::string& xyxy, const std::string& conf, const std::string& cls,
+                const std::string& pose) {
+    std::string s = "{\"xyxy\": [" + xyxy + "], \"conf\": " + conf + ", \"cls\": " + cls;
+    if (!pose.empty()) s += ", \"pose\": [" + pose + "]";
+    return s + "}";
+  };
+  const std::string ok = "10, 10, 50, 50";
+  WriteFileAtomic(p,
+                  "{\"doac_trace\": 1, \"width\": 100, \"height\": 100, \"fps\": -5}\n"
+                  "{\"frame\": 1, \"t\": -1e9, \"detections\": [" +
+                      det(ok, "55", "0", "") + ", " + det(ok, "-3", "0", "") + ", " +
+                      det(ok, "0.5", "1099511627776", "") + ", " +
+                      det("50, 10, 10, 50", "0.5", "0", "") + ", " +
+                      det("10, 10, 1e300, 50", "0.5", "0", "") + ", " +
+                      det(ok, "0.5", "0", "-1, 1, 1, 0, 0, 0, 0, 0") + ", " +
+                      det(ok, "0.5", "0", "1e300, 0, 0, 0, 0, 0, 0, 0") + ", " +
+                      det(ok, "0.7", "3", "0, 0, 0, 1, 0, 0, 0, 0") + "]}\n");
+  Logged logged;
+  TraceReader r(p, logged.log());
+  EXPECT_EQ(r.header().fps, 0);  // -5 ignored, with a warning
+  ASSERT_EQ(logged.lines.size(), 1u);
+  EXPECT_NE(logged.lines[0].find("range.jsonl:1: \"fps\": -5 is not a frame rate"),
+            std::string::npos)
+      << logged.lines[0];
+  TraceFrame f;
+  ASSERT_TRUE(r.Next(&f));
+  EXPECT_DOUBLE_EQ(f.t, 0);            // -1e9 replaced (no fps: 0)
+  ASSERT_EQ(f.detections.size(), 3u);  // the two pose-less ones and the good one
+  EXPECT_FALSE(f.detections[0].pose.has_value());
+  EXPECT_FALSE(f.detections[1].pose.has_value());
+  EXPECT_EQ(f.detections[2].cls, 3);
+  ASSERT_TRUE(f.detections[2].pose.has_value());
+  EXPECT_EQ(logged.lines.size(), 1u);  // nothing more until the end
+  EXPECT_FALSE(r.Next(&f));
+  ASSERT_EQ(logged.lines.size(), 2u);
+  const std::string& rep = logged.lines[1];
+  EXPECT_NE(rep.find("range.jsonl: dropped 5 detections ("), std::string::npos) << rep;
+  EXPECT_NE(rep.find("2 conf not in [0, 1]"), std::string::npos) << rep;
+  EXPECT_NE(rep.find("1 class id outside [0, 1e6]"), std::string::npos) << rep;
+  EXPECT_NE(rep.find("1 inverted or empty box"), std::string::npos) << rep;
+  EXPECT_NE(rep.find("1 non-finite box"), std::string::npos) << rep;  // 1e300 as a float
+  EXPECT_NE(rep.find("2 pose vectors (2 not probabilities)"), std::string::npos) << rep;
+  EXPECT_NE(rep.find("1 frame time"), std::string::npos) << rep;
+  EXPECT_EQ(r.dropped(), 8);
+  EXPECT_FALSE(r.Next(&f));
+  EXPECT_EQ(logged.lines.size(), 2u);  // reported once
 }
 
 }  // namespace
