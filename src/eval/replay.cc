@@ -202,7 +202,7 @@ std::vector<std::string> UniqueNames(const std::vector<std::string>& sources) {
     std::string base = StemName(s);
     if (IsTraceSource(s)) {
       try {
-        const TraceReader r(s);
+        const TraceReader r(s, [](const std::string&) {});  // ReplayOne warns
         if (!r.header().source.empty()) base = StemName(r.header().source);
       } catch (const Error&) {
         // ReplayOne reports it.

@@ -1,6 +1,7 @@
 #include "eval/summary.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 
@@ -102,6 +103,76 @@ TEST(Summary, QuotesAndBadFiles) {
   fs::create_directories(dir / "empty");
   EXPECT_THROW(CollectSummaries({(dir / "empty").string()}), Error);
   EXPECT_THROW(CollectSummaries({(dir / "nope").string()}), Error);
+}
+
+TEST(Summary, QuotedNewlineThatReplayWritesReadsBack) {
+  const fs::path dir = fs::path(testing::TempDir()) / ("summary_nl_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  // A source file named "a\nb.jsonl" gives the video name "a\nb".
+  WriteSummaryCsv((dir / "s.csv").string(),
+                  {{"a\nb", 3, "none", 0, 0, 0}, {"c\r\n\"d\"", 4, "none", 0, 0, 0}});
+  const auto rows = ReadSummaryCsv((dir / "s.csv").string());
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].video, "a\nb");
+  EXPECT_EQ(rows[1].video, "c\r\n\"d\"");
+  EXPECT_EQ(rows[1].frame, 4);
+  // Errors still name the line the record starts on.
+  WriteFileAtomic((dir / "bad.csv").string(),
+                  "video,frame,capture_type,bbox_w,bbox_h,det_conf\n\"x\ny\",1,none,0,0,0\n"
+                  "z,2,none,0,0\n");
+  try {
+    ReadSummaryCsv((dir / "bad.csv").string());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.csv:4: expected 6 fields, got 5"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Summary, DecodeGapRoundTripsAndOldFilesRead) {
+  const fs::path dir = fs::path(testing::TempDir()) / ("summary_gap_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  SummaryRow damaged{"DJI_0001", 28, "none", 0, 0, 0, 28, 30};
+  SummaryRow trace{"t", 5, "none", 0, 0, 0};
+  WriteSummaryCsv((dir / "s.csv").string(), {damaged, trace});
+  EXPECT_NE(ReadFile((dir / "s.csv").string()).find("DJI_0001,28,none,0.0,0.0,0.0000,28,30\n"),
+            std::string::npos);
+  const auto rows = ReadSummaryCsv((dir / "s.csv").string());
+  EXPECT_EQ(rows[0].frames_decoded, 28);
+  EXPECT_EQ(rows[0].frames_expected, 30);
+  EXPECT_TRUE(IsDamaged(rows[0]));
+  EXPECT_EQ(rows[1].frames_expected, -1);
+  EXPECT_FALSE(IsDamaged(rows[1]));
+  EXPECT_NE(FormatSummary(rows).find("damaged video: DJI_0001: decoded 28 of the 30 frames it "
+                                     "declares"),
+            std::string::npos);
+  WriteFileAtomic((dir / "old.csv").string(),
+                  "video,frame,capture_type,bbox_w,bbox_h,det_conf\nx,1,none,0,0,0\n");
+  EXPECT_EQ(ReadSummaryCsv((dir / "old.csv").string())[0].frames_expected, -1);
+}
+
+TEST(Summary, FolderWithOnlyFinishedSourcesSummarizesAndTheirRowsWin) {
+  const fs::path dir =
+      fs::path(testing::TempDir()) / ("summary_finished_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  MarkSourceFinished((dir / "out" / "A").string(), {"A", 10, "ratio_threshold", 200, 150, 0.9});
+  MarkSourceFinished((dir / "out" / "B").string(), {"B", 50, "none", 0, 0, 0});
+  fs::create_directories(dir / "out" / "C");  // started, never finished
+  auto rows = CollectSummaries({(dir / "out").string()});
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].video, "A");
+  EXPECT_EQ(rows[1].frame, 50);
+  // A summary that is one source behind (killed between the two writes),
+  // plus an older run's row the folder still holds.
+  WriteSummaryCsv((dir / "out" / "summary.csv").string(),
+                  {{"B", 7, "none", 0, 0, 0}, {"Z", 9, "none", 0, 0, 0}});
+  rows = CollectSummaries({(dir / "out").string()});
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[1].video, "B");
+  EXPECT_EQ(rows[1].frame, 50);
+  EXPECT_EQ(rows[2].video, "Z");
+  ForgetFinishedSource((dir / "out" / "A").string());
+  EXPECT_EQ(ListFinishedSources((dir / "out").string()).size(), 1u);
 }
 
 }  // namespace
