@@ -1,10 +1,10 @@
 #include "eval/replay.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <algorithm>
 #include <map>
 #include <mutex>
 #include <opencv2/core.hpp>
