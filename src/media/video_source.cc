@@ -4,7 +4,9 @@
 #include <atomic>
 #include <cctype>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
+#include <cstdio>
 #include <filesystem>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
@@ -30,13 +32,36 @@ void PaceTo(Clock::time_point start, double t) {
       start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(t)));
 }
 
+void LogLine(const VideoSourceOptions& opts, const std::string& line) {
+  if (opts.log) {
+    opts.log(line);
+  } else {
+    std::fprintf(stderr, "%s\n", line.c_str());
+  }
+}
+
+// Refuses what is not a regular file, naming what it is.
+void RequireRegularFile(const std::string& path, const std::string& what) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (fs::is_regular_file(st)) return;
+  if (!fs::exists(st)) throw Error(path + ": no such " + what);
+  if (fs::is_directory(st)) throw Error(path + ": is a folder, not a " + what);
+  const char* kind = fs::is_character_file(st) ? "a character device"
+                     : fs::is_block_file(st)   ? "a block device"
+                     : fs::is_fifo(st)         ? "a pipe"
+                     : fs::is_socket(st)       ? "a socket"
+                                               : "not a regular file";
+  throw Error(path + ": is " + std::string(kind) + ", not a " + what);
+}
+
 // A video file through OpenCV's FFmpeg backend.
 class FileSource : public VideoSource {
  public:
   FileSource(const std::string& path, const VideoSourceOptions& opts)
-      : name_(path), realtime_(opts.realtime) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) throw Error(path + ": no such video file");
+      : name_(path), realtime_(opts.realtime), opts_(opts) {
+    RequireRegularFile(path, "video file");
     if (!cap_.open(path, cv::CAP_FFMPEG) || !cap_.isOpened()) {
       throw Error(path + ": cannot open video (unknown format or corrupt file)");
     }
@@ -49,22 +74,37 @@ class FileSource : public VideoSource {
     height_ = first_.rows;
     count_ = static_cast<int64_t>(cap_.get(cv::CAP_PROP_FRAME_COUNT));
     if (count_ <= 0) count_ = -1;
+    first_ms_ = cap_.get(cv::CAP_PROP_POS_MSEC);
     have_first_ = true;
   }
 
   bool Read(VideoFrame* f) override {
     if (start_ == Clock::time_point()) start_ = Clock::now();
-    if (have_first_) {
-      f->bgr = first_;
-      first_ = cv::Mat();
-      have_first_ = false;
-    } else if (!cap_.read(f->bgr) || f->bgr.empty()) {
+    if (at_end_) return false;
+    bool skipped_damage = false;
+    if (!DecodeNext(f, &skipped_damage)) {
+      at_end_ = true;
+      if (count_ > 0 && decoded_ < count_) {
+        LogLine(opts_, name_ + ": damaged video: decoded " + std::to_string(decoded_) + " of the " +
+                           std::to_string(count_) + " frames its container declares (" +
+                           std::to_string(damaged_) + " damaged stretch" +
+                           (damaged_ == 1 ? "" : "es") + " skipped)");
+      }
       return false;
     }
-    f->index = ++pos_;
-    f->t = (f->index - 1) / fps_;
+    ++decoded_;
+    if (skipped_damage) ++damaged_;
     if (realtime_) PaceTo(start_, f->t);
     return true;
+  }
+
+  DecodeStats decode_stats() const override {
+    DecodeStats s;
+    s.expected = count_;
+    s.decoded = decoded_;
+    s.damaged = damaged_;
+    s.at_end = at_end_;
+    return s;
   }
 
   bool ReadAt(int64_t index, VideoFrame* f) override {
@@ -85,11 +125,8 @@ class FileSource : public VideoSource {
       }
       ++pos_;
     }
-    const bool was_realtime = realtime_;
-    realtime_ = false;
-    const bool ok = Read(f);
-    realtime_ = was_realtime;
-    return ok && f->index == index;
+    bool skipped_damage = false;
+    return DecodeNext(f, &skipped_damage) && f->index == index;
   }
 
   double fps() const override { return fps_; }
@@ -101,11 +138,54 @@ class FileSource : public VideoSource {
   const std::string& name() const override { return name_; }
 
  private:
+  // The next frame, past damage when needed; false at the end.
+  bool DecodeNext(VideoFrame* f, bool* skipped_damage) {
+    if (have_first_) {
+      f->bgr = first_;
+      first_ = cv::Mat();
+      have_first_ = false;
+      f->index = ++pos_;
+    } else if (cap_.read(f->bgr) && !f->bgr.empty()) {
+      f->index = ++pos_;
+    } else if (ReadPastDamage(f)) {
+      *skipped_damage = true;
+    } else {
+      return false;
+    }
+    f->t = (f->index - 1) / fps_;
+    return true;
+  }
+
+  // After a failed read short of the declared end: the decoder gives up on
+  // damaged packets one read at a time, so read on (a bounded number of
+  // times) until a frame comes; its index comes from its timestamp, so the
+  // frames after the damage keep their place.
+  bool ReadPastDamage(VideoFrame* f) {
+    if (count_ <= 0 || pos_ >= count_) return false;
+    const int64_t tries = std::min<int64_t>(count_ - pos_ + 8, 1024);
+    for (int64_t k = 0; k < tries; ++k) {
+      if (!cap_.read(f->bgr) || f->bgr.empty()) continue;
+      int64_t idx = pos_ + 1;
+      const double ms = cap_.get(cv::CAP_PROP_POS_MSEC);
+      if (std::isfinite(ms) && ms > first_ms_) {
+        idx = std::max<int64_t>(idx, std::llround((ms - first_ms_) * fps_ / 1000.0) + 1);
+      }
+      pos_ = idx;
+      f->index = idx;
+      return true;
+    }
+    return false;
+  }
+
   std::string name_;
   cv::VideoCapture cap_;
   cv::Mat first_;
   bool have_first_ = false;
   bool realtime_ = false;
+  VideoSourceOptions opts_;
+  double first_ms_ = 0;
+  int64_t decoded_ = 0, damaged_ = 0;
+  bool at_end_ = false;
   double fps_ = 30;
   int width_ = 0, height_ = 0;
   int64_t count_ = -1;
@@ -121,7 +201,8 @@ class ImageSource : public VideoSource {
       : name_(name),
         files_(std::move(files)),
         fps_(opts.image_fps > 0 ? opts.image_fps : 30),
-        realtime_(opts.realtime) {
+        realtime_(opts.realtime),
+        opts_(opts) {
     if (files_.empty()) throw Error(name + ": folder holds no images");
     const cv::Mat first = Load(0);
     width_ = first.cols;
@@ -130,12 +211,38 @@ class ImageSource : public VideoSource {
 
   bool Read(VideoFrame* f) override {
     if (start_ == Clock::time_point()) start_ = Clock::now();
-    if (next_ >= files_.size()) return false;
-    f->bgr = Load(next_);
-    f->index = static_cast<int64_t>(++next_);
-    f->t = (f->index - 1) / fps_;
-    if (realtime_) PaceTo(start_, f->t);
-    return true;
+    // An image that cannot be read is skipped (a folder of 1000 frames is
+    // not lost to one bad file); the folder's end reports how many.
+    while (next_ < files_.size()) {
+      try {
+        f->bgr = Load(next_);
+      } catch (const Error& e) {
+        if (skipped_++ == 0) first_bad_ = e.what();
+        ++next_;
+        continue;
+      }
+      f->index = static_cast<int64_t>(++next_);
+      f->t = (f->index - 1) / fps_;
+      ++decoded_;
+      if (realtime_) PaceTo(start_, f->t);
+      return true;
+    }
+    if (!at_end_ && skipped_ > 0) {
+      LogLine(opts_, name_ + ": damaged folder: read " + std::to_string(decoded_) + " of its " +
+                         std::to_string(files_.size()) +
+                         " images (first unreadable: " + first_bad_ + ")");
+    }
+    at_end_ = true;
+    return false;
+  }
+
+  DecodeStats decode_stats() const override {
+    DecodeStats s;
+    s.expected = static_cast<int64_t>(files_.size());
+    s.decoded = decoded_;
+    s.damaged = skipped_;
+    s.at_end = at_end_;
+    return s;
   }
 
   bool ReadAt(int64_t index, VideoFrame* f) override {
@@ -166,7 +273,11 @@ class ImageSource : public VideoSource {
   std::vector<std::string> files_;
   double fps_;
   bool realtime_;
+  VideoSourceOptions opts_;
   size_t next_ = 0;
+  int64_t decoded_ = 0, skipped_ = 0;
+  bool at_end_ = false;
+  std::string first_bad_;
   int width_ = 0, height_ = 0;
   Clock::time_point start_{};
 };
@@ -317,7 +428,7 @@ std::unique_ptr<VideoSource> OpenVideoSource(const std::string& uri,
     std::sort(files.begin(), files.end());
     src = std::make_unique<ImageSource>(uri, std::move(files), opts);
   } else if (IsImagePath(uri)) {
-    if (!fs::is_regular_file(uri, ec)) throw Error(uri + ": no such image file");
+    RequireRegularFile(uri, "image file");
     src = std::make_unique<ImageSource>(uri, std::vector<std::string>{uri}, opts);
   } else {
     src = std::make_unique<FileSource>(uri, opts);

@@ -145,6 +145,139 @@ TEST(VideoSource, TruncatedVideoEndsWithoutCrash) {
   }
 }
 
+// A video whose container declares `frames` frames and whose bytes `from`
+// to `to` (fractions of the media data) are zeroed: what a bad card sector
+// does to a recording.
+std::string WriteDamagedMp4(const fs::path& dir, int frames, double from, double to) {
+  const std::string path = (dir / "clip.mp4").string();
+  {
+    cv::VideoWriter w(path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 25, cv::Size(128, 96));
+    EXPECT_TRUE(w.isOpened());
+    for (int i = 1; i <= frames; ++i) w.write(NumberedFrame(i));
+  }
+  std::string bytes = ReadFile(path);
+  const size_t mdat = bytes.find("mdat");
+  EXPECT_NE(mdat, std::string::npos);
+  const size_t moov = bytes.find("moov");
+  const size_t data_end = moov != std::string::npos && moov > mdat ? moov : bytes.size();
+  const size_t len = data_end - mdat - 4;
+  for (size_t k = mdat + 4 + static_cast<size_t>(from * len);
+       k < mdat + 4 + static_cast<size_t>(to * len); ++k) {
+    bytes[k] = 0;
+  }
+  const std::string damaged = (dir / "damaged.mp4").string();
+  WriteFileAtomic(damaged, bytes);
+  return damaged;
+}
+
+TEST(VideoSource, DamagedVideoIsDecodedPastTheDamageAndReported) {
+  const fs::path dir = Dir("damaged");
+  const std::string path = WriteDamagedMp4(dir, 30, 0.4, 0.5);
+  std::vector<std::string> logged;
+  VideoSourceOptions o;
+  o.log = [&](const std::string& l) { logged.push_back(l); };
+  auto src = OpenVideoSource(path, o);
+  VideoFrame f;
+  std::vector<int64_t> indices;
+  cv::Mat last;
+  while (src->Read(&f)) {
+    indices.push_back(f.index);
+    last = f.bgr.clone();
+  }
+  const DecodeStats s = src->decode_stats();
+  EXPECT_EQ(s.expected, 30);
+  EXPECT_EQ(s.decoded, static_cast<int64_t>(indices.size()));
+  EXPECT_LT(s.decoded, 30);
+  EXPECT_GE(s.damaged, 1);
+  EXPECT_TRUE(s.at_end);
+  // Decoding went on after the damage, and the frames after it kept their
+  // true numbers.
+  ASSERT_FALSE(indices.empty());
+  EXPECT_EQ(indices.back(), 30);
+  EXPECT_EQ(FrameNumber(last), 30);
+  bool gap = false;
+  for (size_t i = 1; i < indices.size(); ++i) {
+    EXPECT_GT(indices[i], indices[i - 1]);
+    gap = gap || indices[i] > indices[i - 1] + 1;
+  }
+  EXPECT_TRUE(gap);
+  ASSERT_EQ(logged.size(), 1u);
+  EXPECT_EQ(logged[0], path + ": damaged video: decoded " + std::to_string(s.decoded) +
+                           " of the 30 frames its container declares (" +
+                           std::to_string(s.damaged) + " damaged stretch" +
+                           (s.damaged == 1 ? "" : "es") + " skipped)");
+  EXPECT_FALSE(src->Read(&f));
+  EXPECT_EQ(logged.size(), 1u);
+}
+
+TEST(VideoSource, TruncatedVideoReportsFramesExpectedAgainstDecoded) {
+  const fs::path dir = Dir("trunc_report");
+  const std::string path = WriteVideo(dir, 30, 25);
+  const std::string bytes = ReadFile(path);
+  const std::string cut = (dir / "cut.avi").string();
+  WriteFileAtomic(cut, bytes.substr(0, bytes.size() * 6 / 10));
+  std::vector<std::string> logged;
+  VideoSourceOptions o;
+  o.log = [&](const std::string& l) { logged.push_back(l); };
+  auto src = OpenVideoSource(cut, o);
+  VideoFrame f;
+  int n = 0;
+  while (src->Read(&f)) ++n;
+  EXPECT_GT(n, 5);
+  EXPECT_LT(n, 30);
+  EXPECT_EQ(src->decode_stats().expected, 30);
+  EXPECT_EQ(src->decode_stats().decoded, n);
+  ASSERT_EQ(logged.size(), 1u);
+  EXPECT_NE(logged[0].find("cut.avi: damaged video: decoded " + std::to_string(n) +
+                           " of the 30 frames its container declares"),
+            std::string::npos)
+      << logged[0];
+  // A whole video says nothing.
+  logged.clear();
+  auto whole = OpenVideoSource(path, o);
+  while (whole->Read(&f)) {
+  }
+  EXPECT_EQ(whole->decode_stats().decoded, 30);
+  EXPECT_TRUE(logged.empty());
+}
+
+TEST(VideoSource, DeviceIsNotCalledAMissingFile) {
+  try {
+    OpenVideoSource("/dev/zero");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "/dev/zero: is a character device, not a video file");
+  }
+  const fs::path dir = Dir("folder_as_image");
+  try {
+    OpenVideoSource((dir / "missing.mp4").string());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.mp4: no such video file"), std::string::npos);
+  }
+}
+
+TEST(VideoSource, ImageFolderSkipsAnUnreadableImageAndSaysSo) {
+  const fs::path dir = Dir("folder_damaged");
+  for (int i = 1; i <= 4; ++i) {
+    cv::imwrite((dir / ("f" + std::to_string(i) + ".png")).string(), NumberedFrame(i));
+  }
+  WriteFileAtomic((dir / "f3.png").string(), "not a png");
+  std::vector<std::string> logged;
+  VideoSourceOptions o;
+  o.log = [&](const std::string& l) { logged.push_back(l); };
+  auto src = OpenVideoSource(dir.string(), o);
+  VideoFrame f;
+  std::vector<int64_t> idx;
+  while (src->Read(&f)) idx.push_back(f.index);
+  EXPECT_EQ(idx, (std::vector<int64_t>{1, 2, 4}));
+  ASSERT_EQ(logged.size(), 1u);
+  EXPECT_NE(logged[0].find("damaged folder: read 3 of its 4 images (first unreadable: "),
+            std::string::npos)
+      << logged[0];
+  EXPECT_NE(logged[0].find("f3.png"), std::string::npos);
+}
+
 TEST(VideoSource, LatestOnlyDropsFramesASlowReaderMisses) {
   const std::string path = WriteVideo(Dir("latest"), 40, 100);
   VideoSourceOptions o;
