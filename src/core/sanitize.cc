@@ -101,4 +101,20 @@ void PerceptionSanitizer::ReportOnce() {
   }
 }
 
+bool IsCalendarTime(const std::string& iso) {
+  if (iso.size() < 19) return false;
+  for (size_t k : {0, 1, 2, 3, 5, 6, 8, 9, 11, 12, 14, 15, 17, 18}) {
+    if (iso[k] < '0' || iso[k] > '9') return false;
+  }
+  auto num = [&](size_t at, size_t len) { return std::stoi(iso.substr(at, len)); };
+  const int y = num(0, 4), mo = num(5, 2), d = num(8, 2), h = num(11, 2), mi = num(14, 2),
+            se = num(17, 2);
+  static const int kDays[] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+  if (y < 1970 || y > 2200 || mo < 1 || mo > 12 || d < 1 || h > 23 || mi > 59 || se > 60) {
+    return false;
+  }
+  const bool leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
+  return d <= kDays[mo - 1] + (mo == 2 && leap ? 1 : 0);
+}
+
 }  // namespace doac

@@ -62,6 +62,10 @@ class PerceptionSanitizer {
   std::map<std::string, std::map<std::string, int64_t>> counts_;
 };
 
+// True when "YYYY-MM-DDTHH:MM:SS[.fff]" (or with ' ' / ':' separators as
+// EXIF writes them) names a calendar time between 1970 and 2200.
+bool IsCalendarTime(const std::string& iso);
+
 }  // namespace doac
 
 #endif  // DOAC_CORE_SANITIZE_H_

@@ -9,6 +9,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/sanitize.h"
 
 // exiv2 0.27 still hands out std::auto_ptr; keep its deprecation noise out.
 #pragma GCC diagnostic push
@@ -41,10 +42,68 @@ std::string ExifDateTime(const std::string& iso, std::string* subsec) {
   return s;
 }
 
+// What of a telemetry sample goes into EXIF: values failing a range check are
+// left out, and `omitted` says why (the JSON record carries it).
+struct ExifTelemetry {
+  bool gps = false;
+  double lat_deg = 0, lon_deg = 0;
+  bool alt = false;
+  double alt_m = 0;
+  std::string alt_source = "none";  // "alt_abs_m", "alt_rel_m" or "none"
+  std::string utc;                  // "" when none or not a calendar time
+  Json omitted = Json::object();    // key ("gps", "altitude", "time") -> why
+};
+
+// "lon_deg 999 outside [-180, 180]" or "alt_abs_m is not finite".
+std::string OutOfRange(const std::string& key, double v, const std::string& range) {
+  if (!std::isfinite(v)) return key + " is not finite";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return key + " " + buf + " outside " + range;
+}
+
+ExifTelemetry ExifTelemetryOf(const Telemetry& t) {
+  ExifTelemetry e;
+  if (t.has_gps) {
+    if (!(std::isfinite(t.lat_deg) && std::abs(t.lat_deg) <= 90)) {
+      e.omitted["gps"] = OutOfRange("lat_deg", t.lat_deg, "[-90, 90]");
+    } else if (!(std::isfinite(t.lon_deg) && std::abs(t.lon_deg) <= 180)) {
+      e.omitted["gps"] = OutOfRange("lon_deg", t.lon_deg, "[-180, 180]");
+    } else {
+      e.gps = true;
+      e.lat_deg = t.lat_deg;
+      e.lon_deg = t.lon_deg;
+    }
+  }
+  if (e.gps) {
+    // Above sea level when the source knows it (DJI abs_alt), else the
+    // height above take-off (the JSON record says which).
+    const bool abs = t.alt_abs_m != 0;
+    const double alt = abs ? t.alt_abs_m : t.alt_rel_m;
+    const char* key = abs ? "alt_abs_m" : "alt_rel_m";
+    if (std::isfinite(alt) && alt >= -1000 && alt <= 20000) {
+      e.alt = true;
+      e.alt_m = alt;
+      e.alt_source = key;
+    } else {
+      e.omitted["altitude"] = OutOfRange(key, alt, "[-1000, 20000] m");
+    }
+  }
+  if (!t.utc.empty()) {
+    if (IsCalendarTime(t.utc)) {
+      e.utc = t.utc;
+    } else {
+      e.omitted["time"] = "\"" + t.utc + "\" is not a calendar time";
+    }
+  }
+  return e;
+}
+
 // The JPEG bytes with EXIF added, in memory (written to disk atomically by
 // the caller).
 std::string AddExif(const std::string& jpeg, const std::string& origin,
                     const std::optional<Telemetry>& tel, const std::string& fallback_time) {
+  const ExifTelemetry et = tel ? ExifTelemetryOf(*tel) : ExifTelemetry();
   std::lock_guard<std::mutex> lock(ExivMutex());
   try {
     Exiv2::Image::AutoPtr image = Exiv2::ImageFactory::open(
@@ -53,25 +112,23 @@ std::string AddExif(const std::string& jpeg, const std::string& origin,
     image->readMetadata();
     Exiv2::ExifData& exif = image->exifData();
     exif["Exif.Image.Software"] = "doac";
-    if (tel && tel->has_gps) {
+    if (et.gps) {
       exif["Exif.GPSInfo.GPSVersionID"] = "2 3 0 0";
       exif["Exif.GPSInfo.GPSMapDatum"] = "WGS-84";
-      exif["Exif.GPSInfo.GPSLatitudeRef"] = tel->lat_deg < 0 ? "S" : "N";
-      exif["Exif.GPSInfo.GPSLatitude"] = DegreesToExifRational(std::abs(tel->lat_deg));
-      exif["Exif.GPSInfo.GPSLongitudeRef"] = tel->lon_deg < 0 ? "W" : "E";
-      exif["Exif.GPSInfo.GPSLongitude"] = DegreesToExifRational(std::abs(tel->lon_deg));
-      // Above sea level when the source knows it (DJI abs_alt), else the
-      // height above take-off (the JSON record says which).
-      const double alt = tel->alt_abs_m != 0 ? tel->alt_abs_m : tel->alt_rel_m;
-      if (std::isfinite(alt)) {
-        exif["Exif.GPSInfo.GPSAltitudeRef"] = alt < 0 ? "1" : "0";
+      exif["Exif.GPSInfo.GPSLatitudeRef"] = et.lat_deg < 0 ? "S" : "N";
+      exif["Exif.GPSInfo.GPSLatitude"] = DegreesToExifRational(std::abs(et.lat_deg));
+      exif["Exif.GPSInfo.GPSLongitudeRef"] = et.lon_deg < 0 ? "W" : "E";
+      exif["Exif.GPSInfo.GPSLongitude"] = DegreesToExifRational(std::abs(et.lon_deg));
+      if (et.alt) {
+        exif["Exif.GPSInfo.GPSAltitudeRef"] = et.alt_m < 0 ? "1" : "0";
         exif["Exif.GPSInfo.GPSAltitude"] =
-            std::to_string(static_cast<long long>(std::llround(std::abs(alt) * 1000))) + "/1000";
+            std::to_string(static_cast<long long>(std::llround(std::abs(et.alt_m) * 1000))) +
+            "/1000";
       }
     }
     std::string subsec;
-    std::string when = tel ? ExifDateTime(tel->utc, &subsec) : "";
-    if (when.empty()) when = fallback_time;
+    std::string when = ExifDateTime(et.utc, &subsec);
+    if (when.empty() && IsCalendarTime(fallback_time)) when = fallback_time;
     if (!when.empty()) {
       exif["Exif.Photo.DateTimeOriginal"] = when;
       exif["Exif.Image.DateTime"] = when;
@@ -112,7 +169,10 @@ Json TelemetryJson(const Telemetry& t) {
   j["gimbal_pitch_deg"] = t.gimbal_pitch_deg;
   j["battery_frac"] = t.battery_frac;
   if (!t.utc.empty()) j["time"] = t.utc;
-  j["exif_altitude"] = t.has_gps ? (t.alt_abs_m != 0 ? "alt_abs_m" : "alt_rel_m") : "none";
+  const ExifTelemetry et = ExifTelemetryOf(t);
+  j["exif_altitude"] = et.alt_source;
+  // What the image's EXIF leaves out, and why (values failing range checks).
+  if (!et.omitted.empty()) j["exif_omitted"] = et.omitted;
   return j;
 }
 

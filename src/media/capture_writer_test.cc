@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -125,6 +126,72 @@ TEST(CaptureWriter, NorthEastAndRelativeAltitude) {
   EXPECT_NEAR(exif.lat_deg, 0.608123, 1e-7);
   EXPECT_NEAR(exif.lon_deg, 37.012345, 1e-7);
   EXPECT_NEAR(exif.alt_m, 30.5, 1e-3);
+}
+
+TEST(CaptureWriter, TelemetryFailingRangeChecksIsLeftOutOfExifAndTheRecordSaysWhy) {
+  const fs::path dir = FreshDir("range");
+  CaptureWriter w({dir.string()});
+  struct Case {
+    double lat, lon, alt_abs;
+    std::string utc;
+    bool gps, alt;
+    std::string time;
+    Json omitted;
+  };
+  const std::vector<Case> cases = {
+      // sim.origin.lon_deg=1000
+      {0.5,
+       999.0,
+       1750,
+       "2023-01-05T10:12:33",
+       false,
+       false,
+       "2023:01:05 10:12:33",
+       {{"gps", "lon_deg 999 outside [-180, 180]"}}},
+      {0.5,
+       37.0,
+       1e300,
+       "2023-01-05T10:12:33",
+       true,
+       false,
+       "2023:01:05 10:12:33",
+       {{"altitude", "alt_abs_m 1e+300 outside [-1000, 20000] m"}}},
+      {0.5,
+       37.0,
+       -5e9,
+       "2023-13-45T99:99:00",
+       true,
+       false,
+       "",
+       {{"altitude", "alt_abs_m -5000000000 outside [-1000, 20000] m"},
+        {"time", "\"2023-13-45T99:99:00\" is not a calendar time"}}},
+      {0.5, 37.0, std::nan(""), "", true, false, "", {{"altitude", "alt_abs_m is not finite"}}},
+      {std::nan(""), 37.0, 100, "", false, false, "", {{"gps", "lat_deg is not finite"}}},
+  };
+  int frame = 100;
+  for (const Case& c : cases) {
+    CaptureRecord rec = TestRecord();
+    rec.frame_idx = ++frame;
+    rec.telemetry->lat_deg = c.lat;
+    rec.telemetry->lon_deg = c.lon;
+    rec.telemetry->alt_abs_m = c.alt_abs;
+    rec.telemetry->utc = c.utc;
+    const CaptureFiles f = w.Write(rec, TestFrame());
+    const ExifInfo exif = ReadExif(f.frame_jpg);
+    EXPECT_EQ(exif.has_gps, c.gps) << frame;
+    EXPECT_EQ(exif.has_alt, c.alt) << frame;
+    if (!c.time.empty()) {
+      EXPECT_EQ(exif.datetime_original, c.time) << frame;
+    } else {
+      // No calendar time from telemetry: the writer's own clock, never the garbage.
+      EXPECT_EQ(exif.datetime_original.find("2023:13"), std::string::npos) << frame;
+    }
+    const std::string text = ReadFile(f.json);
+    EXPECT_EQ(text.find("nan"), std::string::npos) << text;  // nlohmann writes null
+    const Json j = Json::parse(text);
+    EXPECT_EQ(j["telemetry"]["exif_omitted"], c.omitted) << frame << ": " << j["telemetry"];
+    EXPECT_EQ(j["telemetry"]["exif_altitude"], c.alt ? "alt_abs_m" : "none") << frame;
+  }
 }
 
 TEST(CaptureWriter, NoFrameMeansRecordOnly) {

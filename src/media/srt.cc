@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/sanitize.h"
 
 namespace doac {
 namespace {
@@ -97,6 +99,43 @@ bool DateTime(const std::string& s, std::string* iso) {
   return false;
 }
 
+// UTF-16 text (after its byte-order mark at `start`) as UTF-8.
+std::string Utf16ToUtf8(const std::string& text, size_t start, bool big_endian) {
+  std::string out;
+  out.reserve(text.size() / 2);
+  auto unit = [&](size_t i) {
+    const unsigned a = static_cast<unsigned char>(text[i]),
+                   b = static_cast<unsigned char>(text[i + 1]);
+    return big_endian ? (a << 8) | b : (b << 8) | a;
+  };
+  for (size_t i = start; i + 1 < text.size(); i += 2) {
+    unsigned cp = unit(i);
+    if (cp >= 0xD800 && cp < 0xDC00 && i + 3 < text.size()) {
+      const unsigned lo = unit(i + 2);
+      if (lo >= 0xDC00 && lo < 0xE000) {
+        cp = 0x10000 + ((cp - 0xD800) << 10) + (lo - 0xDC00);
+        i += 2;
+      }
+    }
+    if (cp < 0x80) {
+      out += static_cast<char>(cp);
+    } else if (cp < 0x800) {
+      out += static_cast<char>(0xC0 | (cp >> 6));
+      out += static_cast<char>(0x80 | (cp & 0x3F));
+    } else if (cp < 0x10000) {
+      out += static_cast<char>(0xE0 | (cp >> 12));
+      out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+      out += static_cast<char>(0x80 | (cp & 0x3F));
+    } else {
+      out += static_cast<char>(0xF0 | (cp >> 18));
+      out += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
+      out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+      out += static_cast<char>(0x80 | (cp & 0x3F));
+    }
+  }
+  return out;
+}
+
 bool ParseTimestamp(const std::string& s, double* t) {
   int h, m, sec, ms;
   char sep;
@@ -106,8 +145,17 @@ bool ParseTimestamp(const std::string& s, double* t) {
   return true;
 }
 
-void ParseBody(const std::string& body, SrtEntry* e) {
+// Fills the entry from a block's text; counts the values the range checks
+// leave out in `rejected` (reason -> count).
+void ParseBody(const std::string& body, SrtEntry* e, std::map<std::string, int64_t>* rejected) {
   Telemetry& tel = e->telemetry;
+  auto altitude = [&](double v, double* out) {
+    if (std::isfinite(v) && v >= -1000 && v <= 20000) {
+      *out = v;
+    } else {
+      ++(*rejected)["altitude outside [-1000, 20000] m"];
+    }
+  };
   double v;
   if (NumberAfter(body, "FrameCnt", &v)) e->frame_cnt = static_cast<int64_t>(v);
   double lat = 0, lon = 0;
@@ -120,29 +168,47 @@ void ParseBody(const std::string& body, SrtEntry* e) {
       lon = g[0];  // DJI writes GPS(longitude, latitude, altitude)
       lat = g[1];
       has_lat = has_lon = true;
-      if (n == 3) tel.alt_abs_m = g[2];
+      if (n == 3) altitude(g[2], &tel.alt_abs_m);
     }
   }
   // DJI writes zeros before the first GPS fix.
-  if (has_lat && has_lon && !(lat == 0 && lon == 0) && std::abs(lat) <= 90 &&
-      std::abs(lon) <= 180) {
-    tel.has_gps = true;
-    tel.lat_deg = lat;
-    tel.lon_deg = lon;
+  if (has_lat && has_lon && !(lat == 0 && lon == 0)) {
+    if (std::abs(lat) <= 90 && std::abs(lon) <= 180) {
+      tel.has_gps = true;
+      tel.lat_deg = lat;
+      tel.lon_deg = lon;
+    } else {
+      ++(*rejected)["position outside latitude +-90 / longitude +-180"];
+    }
   }
   if (NumberAfter(body, "rel_alt", &v) || NumberAfter(body, "BAROMETER", &v) ||
       HeightToken(body, &v) || NumberAfter(body, "altitude", &v)) {
-    tel.alt_rel_m = v;
+    altitude(v, &tel.alt_rel_m);
   }
-  if (NumberAfter(body, "abs_alt", &v)) tel.alt_abs_m = v;
+  if (NumberAfter(body, "abs_alt", &v)) altitude(v, &tel.alt_abs_m);
   std::string iso;
-  if (DateTime(body, &iso)) tel.utc = iso;
+  if (DateTime(body, &iso)) {
+    if (IsCalendarTime(iso)) {
+      tel.utc = iso;
+    } else {
+      ++(*rejected)["date not a calendar time"];
+    }
+  }
 }
 
 }  // namespace
 
-SrtTrack SrtTrack::Parse(const std::string& text, const std::string& origin) {
+SrtTrack SrtTrack::Parse(const std::string& raw, const std::string& origin) {
   SrtTrack track;
+  std::string utf8;
+  const std::string* src = &raw;
+  if (raw.compare(0, 2, "\xFF\xFE") == 0 || raw.compare(0, 2, "\xFE\xFF") == 0) {
+    utf8 = Utf16ToUtf8(raw, 2, raw[0] == '\xFE');
+    src = &utf8;
+  } else if (raw.size() >= 2 && (raw[0] == '\0' || raw[1] == '\0')) {
+    throw Error(origin + ": looks like UTF-16 text without a byte-order mark; save it as UTF-8");
+  }
+  const std::string& text = *src;
   std::vector<std::string> lines;
   {
     size_t start = 0;
@@ -183,13 +249,18 @@ SrtTrack SrtTrack::Parse(const std::string& text, const std::string& origin) {
                   ": expected a timing line \"HH:MM:SS,mmm --> HH:MM:SS,mmm\"");
     }
     ++i;
+    const size_t body_line = i + 1;
     std::string body;
     while (i < lines.size() && !blank(lines[i])) {
       body += lines[i];
       body += '\n';
       ++i;
     }
-    ParseBody(body, &e);
+    const bool none_yet = track.rejected_.empty();
+    ParseBody(body, &e, &track.rejected_);
+    if (none_yet && !track.rejected_.empty()) {
+      track.first_rejected_line_ = static_cast<int64_t>(body_line);
+    }
     e.telemetry.t = e.start_s;
     track.entries_.push_back(std::move(e));
   }
@@ -205,6 +276,21 @@ SrtTrack SrtTrack::Parse(const std::string& text, const std::string& origin) {
 }
 
 SrtTrack SrtTrack::Load(const std::string& path) { return Parse(ReadFile(path), path); }
+
+std::string SrtTrack::rejected() const {
+  int64_t total = 0;
+  for (const auto& [reason, n] : rejected_) total += n;
+  if (total == 0) return "";
+  std::string s = std::to_string(total) + " value" + (total == 1 ? "" : "s") +
+                  " failing range checks left out (";
+  bool first = true;
+  for (const auto& [reason, n] : rejected_) {
+    if (!first) s += ", ";
+    first = false;
+    s += std::to_string(n) + " " + reason;
+  }
+  return s + "); the first at line " + std::to_string(first_rejected_line_);
+}
 
 std::optional<Telemetry> SrtTrack::AtTime(double t) const {
   if (entries_.empty()) return std::nullopt;
@@ -252,7 +338,11 @@ std::optional<SrtTrack> LoadSidecar(const std::string& video_path, std::string* 
   if (warning) {
     const bool any_gps = std::any_of(t.entries().begin(), t.entries().end(),
                                      [](const SrtEntry& e) { return e.telemetry.has_gps; });
-    *warning = any_gps ? "" : *path + ": sidecar has no GPS positions; captures carry no GPS";
+    std::string w;
+    if (!any_gps) w = "sidecar has no GPS positions; captures carry no GPS";
+    const std::string rej = t.rejected();
+    if (!rej.empty()) w += (w.empty() ? "" : "; ") + rej;
+    *warning = w.empty() ? "" : *path + ": " + w;
   }
   return t;
 }

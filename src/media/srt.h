@@ -18,10 +18,18 @@
 // entry's telemetry has has_gps, lat/lon, alt_rel_m (rel_alt, BAROMETER, H or
 // altitude), alt_abs_m (abs_alt or the GPS triple's third value) where the
 // variant carries them, t = subtitle start time and utc when a date is given.
+//
+// Values are range-checked where they are read and left out when they fail
+// (the entry keeps its other values): positions outside +-90 / +-180
+// degrees, altitudes that are not finite or outside [-1000, 20000] m, dates
+// that are not a calendar time (2023-13-45 99:99:00). What was left out is
+// counted (rejected()) and LoadSidecar reports it in its warning. Files in
+// UTF-16 (with a byte-order mark, as some tools re-save them) are read too.
 #ifndef DOAC_MEDIA_SRT_H_
 #define DOAC_MEDIA_SRT_H_
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <utility>
@@ -47,6 +55,10 @@ class SrtTrack {
   static SrtTrack Load(const std::string& path);
 
   const std::vector<SrtEntry>& entries() const { return entries_; }
+  // The values left out by the range checks, as one line ("" when none):
+  // "3 values failing range checks left out (2 altitude outside [-1000,
+  // 20000] m, 1 date not a calendar time); the first at line 7".
+  std::string rejected() const;
   bool empty() const { return entries_.empty(); }
   // Telemetry at video time `t`: the block whose time span holds t, else the
   // nearest block before it (nullopt before the first block).
@@ -57,6 +69,8 @@ class SrtTrack {
 
  private:
   std::vector<SrtEntry> entries_;
+  std::map<std::string, int64_t> rejected_;  // reason -> count
+  int64_t first_rejected_line_ = 0;
   // (FrameCnt, entry index), sorted: lookups stay O(log n) for long videos.
   std::vector<std::pair<int64_t, size_t>> by_frame_;
 };
@@ -67,7 +81,8 @@ std::optional<std::string> FindSrtFor(const std::string& video_path);
 
 // Loads the sidecar of `video_path` when there is one. When there is none,
 // sets `*warning` to one line ("DJI_0042.MP4: no .SRT sidecar found; captures
-// carry no GPS") and returns nullopt.
+// carry no GPS") and returns nullopt. A sidecar without positions, or with
+// values the range checks left out, also gets one warning line.
 std::optional<SrtTrack> LoadSidecar(const std::string& video_path, std::string* warning);
 
 }  // namespace doac

@@ -1,6 +1,7 @@
 #include "media/srt.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 
@@ -151,6 +152,72 @@ TEST(Srt, FindsSidecarOrWarns) {
   ASSERT_TRUE(t.has_value());
   EXPECT_TRUE(warning.empty()) << warning;
   EXPECT_EQ(t->entries().size(), 2u);
+  fs::remove_all(dir);
+}
+
+TEST(Srt, ValuesFailingRangeChecksAreLeftOutAndCounted) {
+  const SrtTrack t = SrtTrack::Parse(
+      "1\n00:00:00,000 --> 00:00:00,033\n2023-13-45 99:99:00.000\n"
+      "[latitude: 0.6] [longitude: 37.0] [rel_alt: 1e300 abs_alt: -5e9]\n\n"
+      "2\n00:00:00,033 --> 00:00:00,067\n2023-01-05 10:12:33.157\n"
+      "[latitude: 0.6] [longitude: 370.0] [rel_alt: nan abs_alt: inf]\n\n"
+      "3\n00:00:00,067 --> 00:00:00,100\n2024-02-29 23:59:59.000\n"
+      "[latitude: 0.6] [longitude: 37.0] [rel_alt: 30.5 abs_alt: -400]\n",
+      "bad.SRT");
+  ASSERT_EQ(t.entries().size(), 3u);
+  const Telemetry& a = t.entries()[0].telemetry;
+  EXPECT_TRUE(a.has_gps);  // the position is fine
+  EXPECT_EQ(a.alt_rel_m, 0);
+  EXPECT_EQ(a.alt_abs_m, 0);
+  EXPECT_EQ(a.utc, "");
+  const Telemetry& b = t.entries()[1].telemetry;
+  EXPECT_FALSE(b.has_gps);
+  EXPECT_EQ(b.utc, "2023-01-05T10:12:33.157");
+  const Telemetry& c = t.entries()[2].telemetry;  // a leap day, below sea level: real
+  EXPECT_EQ(c.utc, "2024-02-29T23:59:59.000");
+  EXPECT_DOUBLE_EQ(c.alt_abs_m, -400);
+  EXPECT_DOUBLE_EQ(c.alt_rel_m, 30.5);
+  EXPECT_EQ(t.rejected(),
+            "6 values failing range checks left out (4 altitude outside [-1000, 20000] m, 1 date "
+            "not a calendar time, 1 position outside latitude +-90 / longitude +-180); the first "
+            "at line 3");
+}
+
+TEST(Srt, Utf16SidecarReads) {
+  const std::string utf8 = kMavic2;
+  std::string le = "\xFF\xFE", be = "\xFE\xFF";
+  for (char c : utf8) {
+    le += c;
+    le += '\0';
+    be += '\0';
+    be += c;
+  }
+  for (const std::string& text : {le, be}) {
+    const SrtTrack t = SrtTrack::Parse(text, "utf16.SRT");
+    ASSERT_EQ(t.entries().size(), 2u);
+    EXPECT_NEAR(t.entries()[1].telemetry.lat_deg, -0.6082, 1e-9);
+  }
+  try {
+    SrtTrack::Parse(le.substr(2), "nobom.SRT");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(),
+                 "nobom.SRT: looks like UTF-16 text without a byte-order mark; save it as UTF-8");
+  }
+}
+
+TEST(Srt, SidecarWarningNamesValuesLeftOut) {
+  const fs::path dir = fs::path(testing::TempDir()) / ("srt_range_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string video = (dir / "DJI_0043.MP4").string();
+  WriteFileAtomic((dir / "DJI_0043.SRT").string(),
+                  "1\n00:00:00,000 --> 00:00:01,000\nGPS(37.0,0.6,1e300) BAROMETER:30.0\n");
+  std::string warning;
+  ASSERT_TRUE(LoadSidecar(video, &warning).has_value());
+  EXPECT_EQ(warning, (dir / "DJI_0043.SRT").string() +
+                         ": 1 value failing range checks left out (1 altitude outside [-1000, "
+                         "20000] m); the first at line 3");
   fs::remove_all(dir);
 }
 
