@@ -9,6 +9,7 @@
 #include <string>
 
 #include "apps/doac/command.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "media/trace.h"
 #include "media/video_source.h"
@@ -61,6 +62,7 @@ class Progress {
 void RunTrace(const TraceArgs& a) {
   if (a.every_n < 1) throw Error("--every-n " + std::to_string(a.every_n) + ": must be >= 1");
   if (a.max_frames < 0) throw Error("--max-frames: must be >= 0");
+  RefuseOverwritingInput(a.out, {a.source}, "-o/--out");
   std::unique_ptr<VideoSource> src = OpenVideoSource(a.source);
   std::unique_ptr<Perceiver> perceiver = MakePerceiver(a.perception);
 

@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/error.h"
+#include "core/sanitize.h"
 #include "perception/pose_classifier.h"
 #include "perception/yolo_detector.h"
 
@@ -18,7 +19,8 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
 
 class TorchPerceiver : public Perceiver {
  public:
-  explicit TorchPerceiver(const PerceptionOptions& o) : max_pose_crops_(o.max_pose_crops) {
+  explicit TorchPerceiver(const PerceptionOptions& o)
+      : max_pose_crops_(o.max_pose_crops), sanitizer_("detector " + o.detector_path) {
     if (o.detector_path.empty()) throw Error("--detector: no detector model given");
     RuntimeOptions rt;
     rt.device = o.device;
@@ -62,6 +64,8 @@ class TorchPerceiver : public Perceiver {
       d.cls = r.cls;
       dets.push_back(d);
     }
+    // Nothing non-finite or out of range goes further (core/sanitize.h).
+    sanitizer_.Clean(&dets, bgr.cols, bgr.rows);
     if (pose_ && !dets.empty() && max_pose_crops_ > 0) {
       const auto tp = std::chrono::steady_clock::now();
       // The largest boxes get a pose (they are the ones a mission approaches).
@@ -74,6 +78,7 @@ class TorchPerceiver : public Perceiver {
       for (size_t i : order) boxes.push_back(dets[i].box);
       const std::vector<PoseProbs> probs = pose_->Classify(bgr, boxes);
       for (size_t k = 0; k < order.size(); ++k) dets[order[k]].pose = probs[k];
+      sanitizer_.Clean(&dets, bgr.cols, bgr.rows);  // pose vectors that are not probabilities
       t->pose_ms = MsSince(tp);
     }
     t->total_ms = MsSince(t0);
@@ -90,6 +95,7 @@ class TorchPerceiver : public Perceiver {
 
  private:
   int max_pose_crops_;
+  PerceptionSanitizer sanitizer_;  // reports what it dropped once, when the perceiver goes
   std::unique_ptr<YoloDetector> detector_;
   std::unique_ptr<PoseClassifier> pose_;
 };

@@ -1,0 +1,53 @@
+// What a detector outputs is checked where it enters doac: a non-finite or
+// inverted box never reaches a mission (core/sanitize.h).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <opencv2/core.hpp>
+
+#include "perception/fixture_models.h"
+#include "perception/perceiver.h"
+
+namespace doac {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(PerceiverSanitize, NonFiniteDetectorOutputIsDroppedAndReportedOnce) {
+  const fs::path dir =
+      fs::path(testing::TempDir()) / ("perceiver_sanitize_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const float nan = std::nanf("");
+  WriteFixedDetector((dir / "det.pt").string(),
+                     {{320, 320, 100, 50, 0, 0.9f},     // a real box
+                      {100, 100, nan, 40, 0, 0.95f},    // NaN width
+                      {500, 500, -80, -60, 0, 0.92f}},  // inverted (negative size)
+                     {"zebra"}, 640);
+  PerceptionOptions o;
+  o.detector_path = (dir / "det.pt").string();
+  o.warmup = 0;
+  testing::internal::CaptureStderr();
+  {
+    auto p = MakePerceiver(o);
+    const cv::Mat frame(640, 640, CV_8UC3, cv::Scalar(40, 90, 40));
+    for (int i = 0; i < 3; ++i) {
+      const std::vector<Detection> dets = p->Process(frame);
+      ASSERT_EQ(dets.size(), 1u);
+      EXPECT_NEAR(dets[0].box.w(), 100, 1);
+      EXPECT_TRUE(std::isfinite(dets[0].box.x1));
+    }
+  }
+  const std::string err = testing::internal::GetCapturedStderr();
+  const std::string origin = "detector " + (dir / "det.pt").string() + ": dropped ";
+  EXPECT_NE(err.find(origin), std::string::npos) << err;
+  EXPECT_EQ(err.find(origin), err.rfind(origin)) << err;  // once
+  EXPECT_NE(err.find("dropped 6 detections (3 inverted or empty box, 3 non-finite box)"),
+            std::string::npos)
+      << err;
+}
+
+}  // namespace
+}  // namespace doac
