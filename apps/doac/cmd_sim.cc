@@ -1,6 +1,7 @@
 // `doac sim`: fly missions in the closed-loop simulator. With no flags it
 // flies one `orbit` mission over the `herd` scenario and writes captures,
 // events.csv, trajectory.png and report.md/html into out/sim.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -43,6 +44,10 @@ void Run(const SimArgs& a) {
   if (!mavlink && a.link != "inproc")
     throw Error("--link " + a.link + ": expected inproc or mavlink");
   if (a.episodes < 1) throw Error("--episodes: must be >= 1");
+  if (!a.compare && std::find(kPolicies.begin(), kPolicies.end(), a.policy) == kPolicies.end()) {
+    throw Error("--policy " + a.policy +
+                ": unknown policy (expected hover, track, paper or orbit)");
+  }
   if (a.jobs < 1) throw Error("--jobs: must be >= 1");
   const Json base = a.config.empty() ? Json::object() : LoadConfigFile(a.config);
   std::vector<std::string> sets = a.sets;

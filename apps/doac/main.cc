@@ -1,6 +1,7 @@
 // doac: detect, orient, approach, capture. One binary, one subcommand per job.
 #include <cstdio>
 #include <map>
+#include <new>
 #include <string>
 
 #include "apps/doac/command.h"
@@ -34,8 +35,16 @@ int main(int argc, char** argv) {
   } catch (const doac::Error& e) {
     std::fprintf(stderr, "doac: error: %s\n", e.what());
     return 2;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr,
+                 "doac: error: out of memory (a flag or an input asks for more than this machine "
+                 "has)\n");
+    return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "doac: error: %s\n", e.what());
+    // One line: library errors may carry a stack trace after the first.
+    std::string msg = e.what();
+    msg = msg.substr(0, msg.find('\n'));
+    std::fprintf(stderr, "doac: error: %s\n", msg.c_str());
     return 1;
   }
   return 0;

@@ -91,6 +91,10 @@ SimAggregate Aggregate(const std::vector<SimEpisodeMetrics>& eps) {
 std::vector<SimEpisodeMetrics> RunMonteCarlo(const Json& config, const std::string& policy,
                                              uint64_t seed, int episodes, int jobs) {
   if (episodes < 1) throw Error("--episodes: must be >= 1");
+  if (episodes > kMaxEpisodes) {
+    throw Error("--episodes " + std::to_string(episodes) + ": at most " +
+                std::to_string(kMaxEpisodes) + " per run (split larger studies with --seed)");
+  }
   if (jobs < 1) throw Error("--jobs: must be >= 1");
   std::vector<SimEpisodeMetrics> out(episodes);
   std::atomic<int> next{0};

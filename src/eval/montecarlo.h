@@ -36,8 +36,12 @@ struct SimAggregate {
 
 SimAggregate Aggregate(const std::vector<SimEpisodeMetrics>& eps);
 
+// The most episodes one RunMonteCarlo call takes (--episodes).
+inline constexpr int kMaxEpisodes = 1000000;
+
 // Runs `episodes` episodes of `policy` (seeds seed..seed+episodes-1) on
-// `jobs` threads. Rethrows the first episode's doac::Error.
+// `jobs` threads. Rethrows the first episode's doac::Error. Throws
+// doac::Error naming --episodes for more than kMaxEpisodes.
 std::vector<SimEpisodeMetrics> RunMonteCarlo(const Json& config, const std::string& policy,
                                              uint64_t seed, int episodes, int jobs);
 

@@ -1,7 +1,10 @@
 #include "perception/perceiver.h"
 
+#include <c10/util/Exception.h>
+
 #include <algorithm>
 #include <chrono>
+#include <new>
 #include <numeric>
 #include <opencv2/core.hpp>
 
@@ -103,7 +106,18 @@ class TorchPerceiver : public Perceiver {
 }  // namespace
 
 std::unique_ptr<Perceiver> MakePerceiver(const PerceptionOptions& opts) {
-  return std::make_unique<TorchPerceiver>(opts);
+  // Torch's own errors carry a C++ stack trace: keep their first line.
+  const std::string what =
+      opts.detector_path + (opts.pose_path.empty() ? "" : " / " + opts.pose_path);
+  try {
+    return std::make_unique<TorchPerceiver>(opts);
+  } catch (const c10::Error& e) {
+    std::string msg = e.what_without_backtrace();
+    msg = msg.substr(0, msg.find('\n'));
+    throw Error(what + ": cannot set up the models: " + msg);
+  } catch (const std::bad_alloc&) {
+    throw Error(what + ": out of memory setting up the models (is the input size too large?)");
+  }
 }
 
 }  // namespace doac

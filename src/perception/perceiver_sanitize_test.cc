@@ -1,13 +1,16 @@
 // What a detector outputs is checked where it enters doac: a non-finite or
 // inverted box never reaches a mission (core/sanitize.h).
 #include <gtest/gtest.h>
+#include <torch/script.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <opencv2/core.hpp>
 
+#include "core/error.h"
 #include "perception/fixture_models.h"
+#include "perception/model_files.h"
 #include "perception/perceiver.h"
 
 namespace doac {
@@ -47,6 +50,34 @@ TEST(PerceiverSanitize, NonFiniteDetectorOutputIsDroppedAndReportedOnce) {
   EXPECT_NE(err.find("dropped 6 detections (3 inverted or empty box, 3 non-finite box)"),
             std::string::npos)
       << err;
+}
+
+TEST(PerceiverSanitize, ModelAllocationFailureIsOneLine) {
+  const fs::path dir =
+      fs::path(testing::TempDir()) / ("perceiver_alloc_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // A detector whose config.txt asks for a 1x3x1048576x1048576 input (13 TB).
+  torch::jit::Module m("Huge");
+  m.define(R"JIT(
+    def forward(self, x):
+        return x
+  )JIT");
+  const std::string path = (dir / "huge.pt").string();
+  SaveModule(m, path, {{"config.txt", YoloConfigJson({"zebra"}, 1048576)}});
+  PerceptionOptions o;
+  o.detector_path = path;
+  o.warmup = 0;
+  o.freeze = false;
+  try {
+    MakePerceiver(o);
+    FAIL();
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+    EXPECT_EQ(msg.rfind(path + ": cannot set up the models: ", 0), 0u) << msg;
+    EXPECT_NE(msg.find("allocate"), std::string::npos) << msg;
+  }
 }
 
 }  // namespace
