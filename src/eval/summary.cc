@@ -97,6 +97,12 @@ bool IsDamaged(const SummaryRow& r) {
   return r.frames_expected > 0 && r.frames_decoded >= 0 && r.frames_decoded < r.frames_expected;
 }
 
+void RecordDecodeStats(const DecodeStats& s, SummaryRow* row) {
+  if (!s.at_end) return;
+  row->frames_decoded = s.decoded;
+  row->frames_expected = s.expected;
+}
+
 bool IsSuccess(const std::string& t) { return t == "ratio_threshold" || t == "abs_500x500"; }
 bool IsTimeout(const std::string& t) { return t == "timeout_best_effort"; }
 

@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "media/video_source.h"
+
 namespace doac {
 
 struct SummaryRow {
@@ -34,6 +36,10 @@ struct SummaryRow {
 
 // True when a video's container declared more frames than were decoded.
 bool IsDamaged(const SummaryRow& row);
+
+// Copies a video source's counts into its row: only when the video was read
+// to its end (a mission that stops early says nothing about damage).
+void RecordDecodeStats(const DecodeStats& stats, SummaryRow* row);
 
 // True for the capture types that count as success (the box criteria were met).
 bool IsSuccess(const std::string& capture_type);

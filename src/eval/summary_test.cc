@@ -146,6 +146,16 @@ TEST(Summary, DecodeGapRoundTripsAndOldFilesRead) {
   EXPECT_NE(FormatSummary(rows).find("damaged video: DJI_0001: decoded 28 of the 30 frames it "
                                      "declares"),
             std::string::npos);
+  SummaryRow video{"v", 3, "none", 0, 0, 0};
+  DecodeStats ds;
+  ds.expected = 30;
+  ds.decoded = 12;
+  RecordDecodeStats(ds, &video);  // stopped early (a capture): no claim
+  EXPECT_EQ(video.frames_expected, -1);
+  ds.at_end = true;
+  RecordDecodeStats(ds, &video);
+  EXPECT_EQ(video.frames_decoded, 12);
+  EXPECT_TRUE(IsDamaged(video));
   WriteFileAtomic((dir / "old.csv").string(),
                   "video,frame,capture_type,bbox_w,bbox_h,det_conf\nx,1,none,0,0,0\n");
   EXPECT_EQ(ReadSummaryCsv((dir / "old.csv").string())[0].frames_expected, -1);
