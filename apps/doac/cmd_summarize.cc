@@ -1,11 +1,14 @@
 // `doac summarize DIR...`: the paper's Table 1 and aggregate lines for one
-// or more replay outputs (or shard summaries), merged.
+// or more replay outputs (or shard summaries), merged. Works on any folder
+// holding finished sources (eval/summary.h ListFinishedSources), whatever
+// happened to the run that wrote it.
 #include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "apps/doac/command.h"
+#include "core/atomic_file.h"
 #include "eval/summary.h"
 
 namespace doac::app {
@@ -19,6 +22,7 @@ void Setup(CLI::App& app) {
   sub->add_option("DIR", *paths, "replay --out folders or summary CSV files")->required();
   sub->add_option("--csv", *csv, "also write the merged summary.csv here");
   sub->callback([paths, csv] {
+    if (!csv->empty()) RefuseOverwritingInput(*csv, SummaryInputs(*paths), "--csv");
     const std::vector<SummaryRow> rows = CollectSummaries(*paths);
     std::fputs(FormatSummary(rows).c_str(), stdout);
     if (!csv->empty()) WriteSummaryCsv(*csv, rows);

@@ -88,6 +88,11 @@ TEST_F(CliMessages, FolderOfTracesReplaysAndSummarizeReadsFinishedSources) {
   EXPECT_EQ(Doac("replay traces --out out"), 0) << err_;
   fs::remove(dir_ / "out" / "summary.csv");  // as if killed before its first update
   EXPECT_EQ(Doac("summarize out"), 0) << err_;
+  EXPECT_NE(Doac("summarize out --csv out/a/summary-row.csv"), 0);
+  EXPECT_EQ(OneLine(),
+            "doac: error: --csv out/a/summary-row.csv: is the input "
+            "out/a/summary-row.csv; writing there would destroy it (choose another "
+            "output path)");
   EXPECT_EQ(Doac("summarize missing"), 2);
   EXPECT_EQ(OneLine(), "doac: error: missing: no such file or folder");
 }

@@ -252,6 +252,30 @@ std::vector<SummaryRow> CollectSummaries(const std::vector<std::string>& paths) 
   return rows;
 }
 
+std::vector<std::string> SummaryInputs(const std::vector<std::string>& paths) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> files;
+  for (const std::string& p : paths) {
+    std::error_code ec;
+    if (!fs::is_directory(p, ec)) {
+      files.push_back(p);
+      continue;
+    }
+    for (const auto& e : fs::directory_iterator(p, ec)) {
+      const std::string name = e.path().filename().string();
+      if (name == "summary.csv" || name == kSourceRowFile ||
+          (name.rfind("summary-shard-", 0) == 0 && e.path().extension() == ".csv")) {
+        files.push_back(e.path().string());
+      }
+      std::error_code e2;
+      if (e.is_directory(e2) && fs::is_regular_file(e.path() / kSourceRowFile, e2)) {
+        files.push_back((e.path() / kSourceRowFile).string());
+      }
+    }
+  }
+  return files;
+}
+
 SummaryStats ComputeStats(const std::vector<SummaryRow>& rows) {
   SummaryStats s;
   for (const SummaryRow& r : rows) {

@@ -74,6 +74,10 @@ std::vector<FinishedSource> ListFinishedSources(const std::string& out_dir);
 // name. A folder with none of these is an error.
 std::vector<SummaryRow> CollectSummaries(const std::vector<std::string>& paths);
 
+// The files CollectSummaries(paths) reads (summary CSVs and finished-source
+// records), e.g. to refuse an output path that is one of them.
+std::vector<std::string> SummaryInputs(const std::vector<std::string>& paths);
+
 // The paper's aggregates, split by success (ratio/abs capture) and timeout.
 struct SummaryStats {
   int sources = 0, success = 0, timeout = 0, none = 0;

@@ -360,6 +360,11 @@ class LatestOnlySource : public VideoSource {
   int height() const override { return inner_->height(); }
   int64_t frame_count() const override { return inner_->frame_count(); }
   int64_t dropped() const override { return dropped_.load(); }
+  DecodeStats decode_stats() const override {
+    std::lock_guard<std::mutex> lock(mu_);  // the worker copies them after each read
+    DecodeStats s = inner_stats_;
+    return s;
+  }
   bool live() const override { return true; }
   const std::string& name() const override { return inner_->name(); }
 
@@ -375,6 +380,7 @@ class LatestOnlySource : public VideoSource {
         err = e.what();
       }
       std::lock_guard<std::mutex> lock(mu_);
+      inner_stats_ = inner_->decode_stats();
       if (!ok) {
         eof_ = true;
         error_ = err;
@@ -390,7 +396,8 @@ class LatestOnlySource : public VideoSource {
   }
 
   std::unique_ptr<VideoSource> inner_;
-  std::mutex mu_;
+  mutable std::mutex mu_;
+  DecodeStats inner_stats_;  // copied after every inner read
   std::condition_variable cv_;
   VideoFrame slot_;
   bool fresh_ = false, eof_ = false;
