@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "apps/doac/command.h"
+#include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/error.h"
 #include "eval/montecarlo.h"
@@ -49,6 +50,13 @@ void Run(const SimArgs& a) {
                 ": unknown policy (expected hover, track, paper or orbit)");
   }
   if (a.jobs < 1) throw Error("--jobs: must be >= 1");
+  if (!a.no_outputs) {
+    const int stale = RemoveStaleTemps(a.out);  // left by a sim that died mid-write
+    if (stale > 0) {
+      std::fprintf(stderr, "--out %s: removed %d temp files left by processes that died\n",
+                   a.out.c_str(), stale);
+    }
+  }
   const Json base = a.config.empty() ? Json::object() : LoadConfigFile(a.config);
   std::vector<std::string> sets = a.sets;
   if (a.duration > 0)

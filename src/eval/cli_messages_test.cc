@@ -58,6 +58,35 @@ TEST_F(CliMessages, SimFlagsAreNamed) {
       << err_;
 }
 
+// A file size limit makes the kernel fail writes the way a full disk does.
+TEST_F(CliMessages, SimOnAFullDiskStopsWithWholeLinesAndOneMessage) {
+  const std::string err_file = P("stderr.txt");
+  const std::string cmd = "cd " + dir_.string() + " && bash -c \"trap '' XFSZ; ulimit -f 16; " +
+                          doac_ + " sim --scenario single --episodes 1 --out o\" >/dev/null 2>" +
+                          err_file;
+  const int rc = std::system(cmd.c_str());
+  err_ = ReadFile(err_file);
+  EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 2) << rc;
+  const std::string line = OneLine();
+  EXPECT_EQ(line.rfind("doac: error: o/events.csv: write failed (File too large); kept its ", 0),
+            0u)
+      << line;
+  const std::string events = ReadFile(P("o/events.csv"));
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events.back(), '\n');
+  size_t start = 0;
+  int rows = 0;
+  while (start < events.size()) {
+    const size_t end = events.find('\n', start);
+    const std::string row = events.substr(start, end - start);
+    EXPECT_EQ(std::count(row.begin(), row.end(), ','), 21) << "row " << rows << ": " << row;
+    start = end + 1;
+    ++rows;
+  }
+  EXPECT_NE(line.find("kept its " + std::to_string(rows) + " complete lines"), std::string::npos)
+      << line;
+}
+
 TEST_F(CliMessages, TraceRefusesDevicesAndItsOwnInput) {
   WriteFixedDetector(P("det.pt"), {{320, 320, 100, 80, 0, 0.9f}}, {"zebra"}, 64);
   EXPECT_NE(Doac("trace /dev/zero -o t.jsonl --detector det.pt"), 0);
