@@ -390,7 +390,9 @@ std::vector<ReplayResult> Replay(const std::vector<std::string>& given_sources,
       picked.push_back(i);
     }
   }
-  RefuseOverwritingInput(opts.out_dir, all_sources, "--out");
+  std::vector<std::string> inputs = given_sources;  // folders of traces too
+  inputs.insert(inputs.end(), all_sources.begin(), all_sources.end());
+  RefuseOverwritingInput(opts.out_dir, inputs, "--out");
   // What would fail every source fails once, before the folder is touched.
   {
     Json cfg = opts.config.is_object() ? opts.config : Json::object();

@@ -284,6 +284,14 @@ TEST(RunFolder, OutputThatIsAnInputIsRefused) {
             "--out " + a + ": is the input " + a +
                 "; writing there would destroy it (choose another output path)");
   EXPECT_EQ(ReadFile(a).substr(0, 14), "{\"det_classes\"");
+  // A folder of traces as its own output folder.
+  fs::create_directories(dir / "traces");
+  WriteTrace(dir / "traces" / "B.jsonl", 10, false);
+  EXPECT_NE(ErrorOf([&] {
+              Replay({(dir / "traces").string()}, Quiet(dir / "traces"));
+            }).find("is the input"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / "traces" / "B"));
 }
 
 TEST(RunFolder, FolderOfTracesReplaysItsTraces) {
