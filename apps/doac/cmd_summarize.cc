@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "apps/doac/command.h"
+#include "batch/batch.h"
 #include "core/atomic_file.h"
 #include "eval/summary.h"
 
@@ -22,9 +23,12 @@ void Setup(CLI::App& app) {
   sub->add_option("DIR", *paths, "replay --out folders or summary CSV files")->required();
   sub->add_option("--csv", *csv, "also write the merged summary.csv here");
   sub->callback([paths, csv] {
-    if (!csv->empty()) RefuseOverwritingInput(*csv, SummaryInputs(*paths), "--csv");
-    const std::vector<SummaryRow> rows = CollectSummaries(*paths);
+    std::string batch_status;  // done/failed/missing of `doac batch` run folders
+    const std::vector<std::string> inputs = ExpandBatchRuns(*paths, &batch_status);
+    if (!csv->empty()) RefuseOverwritingInput(*csv, SummaryInputs(inputs), "--csv");
+    const std::vector<SummaryRow> rows = CollectSummaries(inputs);
     std::fputs(FormatSummary(rows).c_str(), stdout);
+    std::fputs(batch_status.c_str(), stdout);
     if (!csv->empty()) WriteSummaryCsv(*csv, rows);
   });
 }
