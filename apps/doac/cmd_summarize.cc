@@ -1,5 +1,7 @@
 // `doac summarize DIR...`: the paper's Table 1 and aggregate lines for one
-// or more replay outputs (or shard summaries), merged.
+// or more replay outputs (or shard summaries), merged. Works on any folder
+// holding finished sources (eval/summary.h ListFinishedSources), whatever
+// happened to the run that wrote it.
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -7,6 +9,7 @@
 
 #include "apps/doac/command.h"
 #include "batch/batch.h"
+#include "core/atomic_file.h"
 #include "eval/summary.h"
 
 namespace doac::app {
@@ -21,7 +24,9 @@ void Setup(CLI::App& app) {
   sub->add_option("--csv", *csv, "also write the merged summary.csv here");
   sub->callback([paths, csv] {
     std::string batch_status;  // done/failed/missing of `doac batch` run folders
-    const std::vector<SummaryRow> rows = CollectSummaries(ExpandBatchRuns(*paths, &batch_status));
+    const std::vector<std::string> inputs = ExpandBatchRuns(*paths, &batch_status);
+    if (!csv->empty()) RefuseOverwritingInput(*csv, SummaryInputs(inputs), "--csv");
+    const std::vector<SummaryRow> rows = CollectSummaries(inputs);
     std::fputs(FormatSummary(rows).c_str(), stdout);
     std::fputs(batch_status.c_str(), stdout);
     if (!csv->empty()) WriteSummaryCsv(*csv, rows);

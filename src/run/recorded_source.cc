@@ -25,7 +25,8 @@ std::optional<SrtTrack> Sidecar(const std::string& video, const RecordedSourceOp
 // A trace, plus (optionally) the video it names, for capture images.
 class TraceSource : public FrameSource {
  public:
-  TraceSource(const std::string& path, const RecordedSourceOptions& opts) : reader_(path) {
+  TraceSource(const std::string& path, const RecordedSourceOptions& opts)
+      : reader_(path, opts.log) {
     const TraceHeader& h = reader_.header();
     width_ = h.width;
     height_ = h.height;
@@ -123,6 +124,8 @@ class VideoModelSource : public FrameSource {
     }
     srt_ = Sidecar(path, opts);
   }
+
+  DecodeStats decode_stats() const override { return video_->decode_stats(); }
 
   bool Next(std::optional<Observation>* obs) override {
     obs->reset();
