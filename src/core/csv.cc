@@ -1,6 +1,5 @@
 #include "core/csv.h"
 
-#include <sstream>
 #include <stdexcept>
 
 #include "core/atomic_file.h"
@@ -8,29 +7,38 @@
 
 namespace doac {
 
-std::vector<std::string> SplitCsvLine(const std::string& line) {
-  std::vector<std::string> out(1);
+bool NextCsvRecord(const std::string& text, size_t* pos, int* lines,
+                   std::vector<std::string>* fields) {
+  if (*pos >= text.size()) return false;
+  fields->assign(1, std::string());
   bool quoted = false;
-  for (size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
+  size_t i = *pos;
+  for (; i < text.size(); ++i) {
+    const char c = text[i];
     if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        out.back() += '"';
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
+        fields->back() += '"';
         ++i;
       } else if (c == '"') {
         quoted = false;
       } else {
-        out.back() += c;
+        if (c == '\n') ++*lines;
+        fields->back() += c;
       }
     } else if (c == '"') {
       quoted = true;
     } else if (c == ',') {
-      out.emplace_back();
+      fields->emplace_back();
+    } else if (c == '\n') {
+      ++*lines;
+      ++i;
+      break;
     } else if (c != '\r') {
-      out.back() += c;
+      fields->back() += c;
     }
   }
-  return out;
+  *pos = i;
+  return true;
 }
 
 double ParseCsvNumber(const std::string& s, const std::string& where) {
@@ -58,26 +66,27 @@ const std::string& CsvTable::Get(size_t r, const std::string& name) const {
 }
 
 CsvTable ReadCsvTable(const std::string& path) {
-  std::istringstream in(ReadFile(path));
+  const std::string text = ReadFile(path);
   CsvTable t;
-  std::string line;
-  int line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line_no == 1) {
-      if (line.empty()) break;
-      t.columns = SplitCsvLine(line);
+  size_t pos = 0;
+  int lines = 0;
+  std::vector<std::string> f;
+  while (true) {
+    const int start = lines + 1;
+    if (!NextCsvRecord(text, &pos, &lines, &f)) break;
+    if (t.columns.empty()) {
+      if (f.size() == 1 && f[0].empty()) break;  // an empty first line
+      t.columns = f;
       continue;
     }
-    if (line.empty()) continue;
-    std::vector<std::string> f = SplitCsvLine(line);
+    if (f.size() == 1 && f[0].empty()) continue;
     if (f.size() > t.columns.size()) {
-      throw Error(path + ":" + std::to_string(line_no) + ": " + std::to_string(f.size()) +
+      throw Error(path + ":" + std::to_string(start) + ": " + std::to_string(f.size()) +
                   " fields, the header has " + std::to_string(t.columns.size()));
     }
     f.resize(t.columns.size());
-    t.rows.push_back(std::move(f));
+    t.rows.push_back(f);
+    t.row_lines.push_back(start);
   }
   if (t.columns.empty()) throw Error(path + ": empty file (no CSV header)");
   return t;

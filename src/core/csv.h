@@ -1,17 +1,19 @@
 // Reading the CSV logs doac writes (events.csv, summary.csv, safety.csv, ...):
-// comma-separated, an optional double-quoted field with "" for a quote, one
-// header line.
+// RFC 4180 records (a double-quoted field may hold commas, quotes as "" and
+// newlines), one header line.
 #ifndef DOAC_CORE_CSV_H_
 #define DOAC_CORE_CSV_H_
 
-#include <map>
 #include <string>
 #include <vector>
 
 namespace doac {
 
-// Splits one CSV line into its fields (a trailing '\r' is dropped).
-std::vector<std::string> SplitCsvLine(const std::string& line);
+// One CSV record from `text` at `*pos`. Advances *pos past the record and
+// counts the newlines it crossed in *lines ('\r' is dropped). False at the
+// end of the text.
+bool NextCsvRecord(const std::string& text, size_t* pos, int* lines,
+                   std::vector<std::string>* fields);
 
 // `s` as a number; throws doac::Error "<where>: \"s\" is not a number".
 double ParseCsvNumber(const std::string& s, const std::string& where);
@@ -19,7 +21,8 @@ double ParseCsvNumber(const std::string& s, const std::string& where);
 // A whole CSV file: the header's column names and every non-empty row.
 struct CsvTable {
   std::vector<std::string> columns;
-  std::vector<std::vector<std::string>> rows;  // each padded / cut to columns.size()
+  std::vector<std::vector<std::string>> rows;  // each padded to columns.size()
+  std::vector<int> row_lines;                  // the file line each row starts on
   // Index of `name` in columns, or -1.
   int Column(const std::string& name) const;
   // Field `name` of row `r`; "" when the column does not exist.

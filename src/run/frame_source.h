@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "core/types.h"
+#include "media/video_source.h"
 
 namespace doac {
 
@@ -53,6 +54,9 @@ class FrameSource {
   virtual std::vector<std::string> ClassNames() const = 0;
   // Why Next() returned false: "source_end", "video_end", "duration", ...
   virtual std::string EndReason() const { return "source_end"; }
+  // Frames decoded against frames the container declares (recorded video);
+  // empty for sources without a container.
+  virtual DecodeStats decode_stats() const { return {}; }
 };
 
 }  // namespace doac

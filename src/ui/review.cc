@@ -213,7 +213,7 @@ Json ReadMission(const Mission& m, const fs::path& page_dir, std::vector<Json>* 
   if (fs::is_regular_file(safety, ec)) {
     const CsvTable t = ReadCsvTable(safety.string());
     for (size_t r = 0; r < t.rows.size(); ++r) {
-      const std::string where = safety.string() + ":" + std::to_string(r + 2);
+      const std::string where = safety.string() + ":" + std::to_string(t.row_lines[r]);
       const int64_t f = static_cast<int64_t>(Number(t, r, "frame_idx", where));
       if (f <= 0) continue;
       bool hold = false;
@@ -240,7 +240,7 @@ Json ReadMission(const Mission& m, const fs::path& page_dir, std::vector<Json>* 
     frames = static_cast<int64_t>(t.rows.size());
     const size_t stride = std::max<size_t>(1, t.rows.size() / kMaxTimelinePoints + 1);
     for (size_t r = 0; r < t.rows.size(); ++r) {
-      const std::string where = ev.string() + ":" + std::to_string(r + 2);
+      const std::string where = ev.string() + ":" + std::to_string(t.row_lines[r]);
       const int64_t f = static_cast<int64_t>(Number(t, r, "frame_idx", where));
       const std::string& s = t.Get(r, "state");
       const auto state = ParseState(s);
@@ -320,7 +320,7 @@ Json ReadMission(const Mission& m, const fs::path& page_dir, std::vector<Json>* 
   if (fs::is_regular_file(track_csv, ec)) {
     const CsvTable t = ReadCsvTable(track_csv.string());
     for (size_t r = 0; r < t.rows.size(); ++r) {
-      const std::string where = track_csv.string() + ":" + std::to_string(r + 2);
+      const std::string where = track_csv.string() + ":" + std::to_string(t.row_lines[r]);
       Telemetry tel;
       if (!t.Get(r, "north_m").empty()) {
         tel.has_local = true;
