@@ -470,7 +470,8 @@ BatchReport RunBatch(const BatchOptions& opts_in) {
       TraceVideoOptions tvo;
       tvo.every_n = opts.every_n;
       const TraceVideoStats ts = TraceVideo(OpenVideoSource(t->video), *perceiver, trace, tvo);
-      const ReplayResult r = ReplayOne(trace, t->name, ro);
+      ReplayResult r = ReplayOne(trace, t->name, ro);
+      RecordDecodeStats(ts.decode, &r.summary);  // the video's, not the trace's
       WriteSummaryCsv((dir / "summary.csv").string(), {r.summary});
       const double secs =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

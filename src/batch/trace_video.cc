@@ -45,6 +45,7 @@ TraceVideoStats TraceVideo(std::unique_ptr<VideoSource> source, Perceiver& perce
     if (opts.progress) opts.progress(stats);
   }
   writer.Close();
+  stats.decode = src.decode_stats();
   // Frames every_n skipped after the last kept one were decoded too.
   const int64_t decoded = src.decoded();
   stats.frames_read = opts.max_frames > 0 ? std::min(decoded, opts.max_frames) : decoded;

@@ -20,6 +20,7 @@ struct TraceVideoStats {
   int64_t processed = 0;    // frames the models ran on (trace lines)
   int64_t detections = 0;
   int64_t frame_count = -1;  // the source's own frame count (-1 unknown)
+  DecodeStats decode;        // frames decoded against those the container declares
   double seconds = 0;
 };
 

@@ -339,14 +339,9 @@ TEST(RunFolder, TraceWithNanAndTornLastLineReplays) {
   text += "{\"frame\": 21, \"detections\": [{\"xyxy\": [900, 5";
   const std::string trace = (dir / "N.jsonl").string();
   WriteFileAtomic(trace, text);
-  // The trace reader's warnings go to stderr (TODO(integrator): opts.log).
-  testing::internal::CaptureStderr();
-  const auto results = Replay({trace}, Quiet(dir / "out"));
+  // The trace reader's warnings go through the replay's log.
   std::vector<std::string> logged;
-  {
-    std::istringstream err(testing::internal::GetCapturedStderr());
-    for (std::string l; std::getline(err, l);) logged.push_back(l);
-  }
+  const auto results = Replay({trace}, Quiet(dir / "out", &logged));
   ASSERT_EQ(results.size(), 1u);
   EXPECT_EQ(results[0].frames, 20);
   const std::string events = ReadFile((dir / "out" / "N" / "events.csv").string());

@@ -104,4 +104,9 @@ int64_t PrefetchSource::decoded() const {
   return decoded_;
 }
 
+DecodeStats PrefetchSource::decode_stats() const {
+  std::lock_guard<std::mutex> l(inner_mu_);
+  return inner_->decode_stats();
+}
+
 }  // namespace doac

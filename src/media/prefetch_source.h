@@ -57,6 +57,8 @@ class PrefetchSource : public VideoSource {
   int64_t dropped() const override { return inner_->dropped(); }
   bool live() const override { return inner_->live(); }
   const std::string& name() const override { return inner_->name(); }
+  // The inner source's counts; complete once Read has returned false.
+  DecodeStats decode_stats() const override;
 
   // Frames decoded so far, including those every_n skipped.
   int64_t decoded() const;
@@ -75,8 +77,8 @@ class PrefetchSource : public VideoSource {
   bool stop_ = false;
   std::string error_;  // what the source threw; rethrown once by Read
 
-  std::mutex inner_mu_;     // serialises the decoder's reads and ReadAt on inner_
-  int64_t last_index_ = 0;  // the last frame the decoder read (under inner_mu_)
+  mutable std::mutex inner_mu_;  // serialises the decoder's reads and ReadAt on inner_
+  int64_t last_index_ = 0;       // the last frame the decoder read (under inner_mu_)
 
   std::thread worker_;  // last: starts after everything above exists
 };
