@@ -68,6 +68,7 @@ endfunction()
 doac_library(doac_core src/core yaml-cpp nlohmann_json::nlohmann_json Eigen3::Eigen
              Threads::Threads)
 doac_library(doac_mavlink src/mavlink doac_core)
+doac_library(doac_arsdk src/arsdk doac_core)
 doac_library(doac_tracking src/tracking doac_core)
 doac_library(doac_mission src/mission doac_tracking doac_core)
 doac_library(doac_media src/media doac_core ${OpenCV_LIBS} PkgConfig::EXIV2)
@@ -75,7 +76,7 @@ doac_library(doac_perception src/perception doac_core ${OpenCV_LIBS})
 target_link_libraries(doac_perception PRIVATE ${TORCH_LIBRARIES})
 target_precompile_headers(doac_perception PRIVATE <torch/script.h>)
 doac_library(doac_sim src/sim doac_mission doac_media doac_core ${OpenCV_LIBS})
-doac_library(doac_vehicle src/vehicle doac_sim doac_mavlink doac_core)
+doac_library(doac_vehicle src/vehicle doac_sim doac_mavlink doac_arsdk doac_core)
 doac_library(doac_train src/train doac_perception doac_core ${OpenCV_LIBS})
 target_link_libraries(doac_train PRIVATE ${TORCH_LIBRARIES})
 target_precompile_headers(doac_train REUSE_FROM doac_perception)
@@ -93,7 +94,7 @@ endforeach()
 file(GLOB DOAC_APP_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/doac/*.cc)
 add_executable(doac ${DOAC_APP_SRCS})
 target_link_libraries(doac PRIVATE doac_eval doac_train doac_vehicle doac_perception
-                      doac_media doac_sim doac_mission doac_mavlink doac_core
+                      doac_media doac_sim doac_mission doac_mavlink doac_arsdk doac_core
                       CLI11::CLI11 ${TORCH_LIBRARIES})
 
 # MAVLink interoperability with node-mavlink (npm, pinned); skipped (77) without node/npm.
