@@ -77,6 +77,8 @@ target_link_libraries(doac_perception PRIVATE ${TORCH_LIBRARIES})
 target_precompile_headers(doac_perception PRIVATE <torch/script.h>)
 doac_library(doac_sim src/sim doac_mission doac_media doac_core ${OpenCV_LIBS})
 doac_library(doac_vehicle src/vehicle doac_sim doac_mavlink doac_arsdk doac_core)
+# The simulator behind real links (ARSDK here; helper "run" moves the MAVLink one in).
+doac_library(doac_simlink src/simlink doac_vehicle doac_sim doac_arsdk doac_core)
 doac_library(doac_train src/train doac_perception doac_core ${OpenCV_LIBS})
 target_link_libraries(doac_train PRIVATE ${TORCH_LIBRARIES})
 target_precompile_headers(doac_train REUSE_FROM doac_perception)
@@ -93,7 +95,7 @@ endforeach()
 # The one CLI: every apps/doac/*.cc registers its own subcommand.
 file(GLOB DOAC_APP_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/doac/*.cc)
 add_executable(doac ${DOAC_APP_SRCS})
-target_link_libraries(doac PRIVATE doac_eval doac_train doac_vehicle doac_perception
+target_link_libraries(doac PRIVATE doac_eval doac_train doac_simlink doac_vehicle doac_perception
                       doac_media doac_sim doac_mission doac_mavlink doac_arsdk doac_core
                       CLI11::CLI11 ${TORCH_LIBRARIES})
 

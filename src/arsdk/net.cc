@@ -187,6 +187,16 @@ bool UdpSocket::has_peer() const {
   return !peer_.empty();
 }
 
+std::string UdpSocket::peer_host() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (peer_.size() < sizeof(sockaddr_in)) return "";
+  sockaddr_in a;
+  std::memcpy(&a, peer_.data(), sizeof(a));
+  char host[INET_ADDRSTRLEN] = {};
+  ::inet_ntop(AF_INET, &a.sin_addr, host, sizeof(host));
+  return host;
+}
+
 bool UdpSocket::Send(const std::vector<uint8_t>& bytes) {
   std::lock_guard<std::mutex> lock(mu_);
   if (peer_.empty()) return false;

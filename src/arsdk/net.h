@@ -46,6 +46,8 @@ class UdpSocket {
   // Where Send() goes. Throws doac::Error for a host that does not resolve.
   void SetPeer(const std::string& host, int port);
   bool has_peer() const;
+  // The peer's address as a dotted quad ("" without a peer).
+  std::string peer_host() const;
   // Sends one datagram to the peer; false without a peer or on error. Thread-safe.
   bool Send(const std::vector<uint8_t>& bytes);
   // Waits up to `timeout_ms` for the first datagram, then takes every queued one.

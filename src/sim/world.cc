@@ -58,6 +58,11 @@ void LocalToGps(const GeoOrigin& o, double north_m, double east_m, double* lat, 
   *lon = o.lon_deg + east_m / (kEarthRadiusM * std::cos(o.lat_deg * kDeg)) / kDeg;
 }
 
+void GpsToLocal(const GeoOrigin& o, double lat, double lon, double* north_m, double* east_m) {
+  *north_m = (lat - o.lat_deg) * kDeg * kEarthRadiusM;
+  *east_m = (lon - o.lon_deg) * kDeg * kEarthRadiusM * std::cos(o.lat_deg * kDeg);
+}
+
 const char* BehaviourName(Behaviour b) {
   switch (b) {
     case Behaviour::kGraze:

@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "sim/scenario.h"
+#include "vehicle/anafi_vehicle.h"
 #include "vehicle/mavlink_vehicle.h"
 #include "vehicle/sim_vehicle.h"
 #include "vehicle/vehicle.h"
@@ -23,8 +24,9 @@ std::unique_ptr<Vehicle> OpenVehicle(const std::string& url, const Json& config)
     }
     return std::make_unique<MavlinkVehicle>(udp, MavlinkVehicleFromConfig(config));
   }
+  if (url.rfind("anafi:", 0) == 0) return OpenAnafiVehicle(url, config);
   throw Error("--vehicle " + url +
-              ": expected sim, mavlink:udp://HOST:PORT or mavlink:udp://:PORT");
+              ": expected sim, mavlink:udp://HOST:PORT, mavlink:udp://:PORT or anafi:HOST[:PORT]");
 }
 
 }  // namespace doac
