@@ -4,6 +4,8 @@
 //   doac sim-vehicle --mavlink udp://:14540                # listen (doac fly --vehicle
 //                                                          #   mavlink:udp://127.0.0.1:14540)
 //   doac sim-vehicle --mavlink udp://127.0.0.1:14550       # talk to QGroundControl
+//   doac sim-vehicle --arsdk :44444                         # a Parrot Anafi (doac fly
+//                                                          #   --vehicle anafi:127.0.0.1)
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -13,9 +15,11 @@
 
 #include "apps/doac/command.h"
 #include "core/error.h"
+#include "arsdk/net.h"
 #include "eval/sim_mission.h"
 #include "sim/scenario.h"
 #include "sim/world.h"
+#include "simlink/sim_anafi.h"
 #include "vehicle/sim_autopilot.h"
 
 namespace doac::app {
@@ -26,6 +30,8 @@ void OnSignal(int) { g_stop = true; }
 
 struct Args {
   std::string url;
+  std::string arsdk;  // HOST:PORT of the discovery port (an Anafi)
+  int c2d_port = 0;
   std::string scenario = "herd";
   std::string config;
   std::vector<std::string> sets;
@@ -36,7 +42,48 @@ struct Args {
   bool on_ground = false;
 };
 
+// The simulator as a Parrot Anafi over ARSDK.
+void RunArsdk(const Args& a) {
+  const arsdk::HostPort hp = arsdk::ParseHostPort(a.arsdk, 44444, "--arsdk " + a.arsdk);
+  if (a.c2d_port < 0 || a.c2d_port > 65535) throw Error("--c2d-port: must be 0..65535");
+  Json base = a.config.empty() ? Json::object() : LoadConfigFile(a.config);
+  const Json cfg = SimMissionConfig(base, sim::LoadScenario(a.scenario), a.sets);
+  sim::World world(sim::WorldConfigFromConfig(cfg), a.seed);
+  SimAnafiConfig sc;
+  sc.bind_host = hp.host;
+  sc.discovery_port = hp.port;
+  sc.c2d_port = a.c2d_port;
+  sc.start_on_ground = a.on_ground;
+  SimAnafi drone(&world, sc);
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  std::fprintf(stderr,
+               "sim-vehicle: ARSDK drone (Anafi), scenario %s, %zu animals, discovery port %d, "
+               "c2d port %d\n",
+               a.scenario.c_str(), world.animals().size(), drone.discovery_port(),
+               drone.c2d_port());
+  std::thread timer;
+  if (a.duration_s > 0) {
+    timer = std::thread([&] {
+      const double end = world.t() + a.duration_s;
+      while (!g_stop && drone.now() < end) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+      g_stop = true;
+    });
+  }
+  drone.Run(g_stop, 50);
+  if (timer.joinable()) timer.join();
+  const arsdk::EndpointStats ls = drone.link_stats();
+  std::fprintf(stderr,
+               "sim-vehicle: %.1f s, %llu PCMD, %d photos, state %s, unknown commands %llu\n",
+               world.t(), static_cast<unsigned long long>(drone.pcmd_received()), drone.photos(),
+               arsdk::FlyingStateName(drone.flying_state()),
+               static_cast<unsigned long long>(ls.unknown_commands));
+}
+
 void Run(const Args& a) {
+  if (!a.arsdk.empty()) return RunArsdk(a);
   if (a.url.rfind("udp://", 0) != 0) {
     throw Error("--mavlink " + a.url + ": expected udp://HOST:PORT or udp://:PORT");
   }
@@ -69,9 +116,15 @@ void Run(const Args& a) {
 
 void Setup(CLI::App& app) {
   auto a = std::make_shared<Args>();
-  auto* sub = app.add_subcommand("sim-vehicle", "Run the simulator as a MAVLink vehicle over UDP");
-  sub->add_option("--mavlink", a->url, "udp://:PORT (listen) or udp://HOST:PORT (send to a GCS)")
-      ->required();
+  auto* sub = app.add_subcommand(
+      "sim-vehicle", "Run the simulator as a MAVLink vehicle over UDP, or as an ARSDK Anafi");
+  auto* mav = sub->add_option("--mavlink", a->url,
+                              "udp://:PORT (listen) or udp://HOST:PORT (send to a GCS)");
+  auto* ars = sub->add_option("--arsdk", a->arsdk,
+                              "HOST:PORT: answer ARSDK discovery there, as an Anafi (:44444)");
+  mav->excludes(ars);
+  sub->add_option("--c2d-port", a->c2d_port, "with --arsdk: UDP port for commands (0: any free)")
+      ->capture_default_str();
   sub->add_option("--scenario", a->scenario, "built-in scenario or a YAML file")
       ->capture_default_str();
   sub->add_option("--config", a->config, "configuration file (YAML or JSON)");
@@ -83,7 +136,10 @@ void Setup(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--duration", a->duration_s, "stop after this many seconds (0: run until ^C)");
   sub->add_flag("--on-ground", a->on_ground, "start landed and disarmed (default: hovering)");
-  sub->callback([a] { Run(*a); });
+  sub->callback([a] {
+    if (a->url.empty() && a->arsdk.empty()) throw Error("sim-vehicle: give --mavlink or --arsdk");
+    Run(*a);
+  });
 }
 
 }  // namespace

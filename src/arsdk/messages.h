@@ -519,6 +519,10 @@ struct MessageInfo {
 };
 std::vector<MessageInfo> KnownMessages();
 
+// One of every message with distinctive argument values (interop tests,
+// fuzz seeds).
+std::vector<Message> SampleMessages();
+
 }  // namespace doac::arsdk
 
 #endif  // DOAC_ARSDK_MESSAGES_H_

@@ -105,3 +105,28 @@ TEST(ArsdkMessages, JsonUsesXmlArgumentNames) {
 
 }  // namespace
 }  // namespace doac::arsdk
+
+namespace doac::arsdk {
+namespace {
+
+TEST(ArsdkMessages, EverySampleRoundTripsByteForByte) {
+  const auto samples = SampleMessages();
+  EXPECT_EQ(samples.size(), std::variant_size_v<Message>);  // one of each
+  for (const Message& m : samples) {
+    const std::vector<uint8_t> b = EncodeCommand(m);
+    Message back;
+    ASSERT_EQ(DecodeCommand(b, &back), DecodeStatus::kOk) << MessageName(m);
+    EXPECT_EQ(back.index(), m.index());
+    EXPECT_EQ(EncodeCommand(back), b) << MessageName(m);
+    // Every strict prefix is malformed, never a crash.
+    for (size_t n = 4; n < b.size(); ++n) {
+      Message x;
+      EXPECT_EQ(DecodeCommand(std::vector<uint8_t>(b.begin(), b.begin() + n), &x),
+                DecodeStatus::kMalformed)
+          << MessageName(m) << " " << n;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace doac::arsdk
