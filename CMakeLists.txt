@@ -105,6 +105,11 @@ if(DOAC_BUILD_TESTS)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/mavlink_interop/run.sh $<TARGET_FILE:doac>
                    ${CMAKE_CURRENT_BINARY_DIR}/mavlink_interop)
   set_tests_properties(mavlink_interop PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # ARSDK (Parrot Anafi) interoperability with node-bebop (npm, pinned); skipped (77) likewise.
+  add_test(NAME arsdk_interop
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/arsdk_interop/run.sh $<TARGET_FILE:doac>
+                   ${CMAKE_CURRENT_BINARY_DIR}/arsdk_interop)
+  set_tests_properties(arsdk_interop PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
 
 if(DOAC_BUILD_BENCH)

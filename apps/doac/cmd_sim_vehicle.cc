@@ -76,10 +76,13 @@ void RunArsdk(const Args& a) {
   if (timer.joinable()) timer.join();
   const arsdk::EndpointStats ls = drone.link_stats();
   std::fprintf(stderr,
-               "sim-vehicle: %.1f s, %llu PCMD, %d photos, state %s, unknown commands %llu\n",
+               "sim-vehicle: %.1f s, %llu PCMD, %d photos, state %s, unknown commands %llu, "
+               "events acked %llu, given up %llu\n",
                world.t(), static_cast<unsigned long long>(drone.pcmd_received()), drone.photos(),
                arsdk::FlyingStateName(drone.flying_state()),
-               static_cast<unsigned long long>(ls.unknown_commands));
+               static_cast<unsigned long long>(ls.unknown_commands),
+               static_cast<unsigned long long>(ls.acks_in),
+               static_cast<unsigned long long>(ls.given_up));
 }
 
 void Run(const Args& a) {
