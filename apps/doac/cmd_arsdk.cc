@@ -78,11 +78,10 @@ void Decode(const std::string& bin_path) {
     j["_seq"] = f.seq;
     std::printf("%s\n", j.dump().c_str());
   }
-  std::fprintf(stderr, "frames %llu bad %llu unknown %llu malformed %llu\n",
-               static_cast<unsigned long long>(st.frames),
-               static_cast<unsigned long long>(st.bad_frames),
-               static_cast<unsigned long long>(unknown),
-               static_cast<unsigned long long>(malformed));
+  std::fprintf(
+      stderr, "frames %llu bad %llu unknown %llu malformed %llu\n",
+      static_cast<unsigned long long>(st.frames), static_cast<unsigned long long>(st.bad_frames),
+      static_cast<unsigned long long>(unknown), static_cast<unsigned long long>(malformed));
 }
 
 void Setup(CLI::App& app) {

@@ -14,8 +14,8 @@
 #include <thread>
 
 #include "apps/doac/command.h"
-#include "core/error.h"
 #include "arsdk/net.h"
+#include "core/error.h"
 #include "eval/sim_mission.h"
 #include "sim/scenario.h"
 #include "sim/world.h"

@@ -43,26 +43,26 @@ struct EndpointConfig {
 struct EndpointStats {
   uint64_t datagrams_in = 0;
   uint64_t frames_in = 0;
-  uint64_t frames_out = 0;       // first transmissions, acks and pongs included
+  uint64_t frames_out = 0;  // first transmissions, acks and pongs included
   uint64_t retransmits = 0;
-  uint64_t acks_in = 0;          // acks that completed one of our frames
+  uint64_t acks_in = 0;  // acks that completed one of our frames
   uint64_t acks_out = 0;
-  uint64_t given_up = 0;         // acknowledged frames dropped after max_retries
-  uint64_t duplicates = 0;       // repeated or stale frames dropped
-  uint64_t bad_frames = 0;       // impossible frame headers
+  uint64_t given_up = 0;    // acknowledged frames dropped after max_retries
+  uint64_t duplicates = 0;  // repeated or stale frames dropped
+  uint64_t bad_frames = 0;  // impossible frame headers
   uint64_t unknown_commands = 0;
   uint64_t malformed_commands = 0;
-  uint64_t messages_in = 0;      // commands / events decoded and handed out
+  uint64_t messages_in = 0;  // commands / events decoded and handed out
   uint64_t pongs_in = 0;
-  double last_rtt_s = -1;        // newest ping round trip
+  double last_rtt_s = -1;  // newest ping round trip
 };
 
 enum class SendState {
-  kSent,          // best-effort buffer: out, no acknowledgement expected
-  kPending,       // waiting for the peer's ack
+  kSent,     // best-effort buffer: out, no acknowledgement expected
+  kPending,  // waiting for the peer's ack
   kAcknowledged,
-  kFailed,        // no ack after every retry, or pushed out of a full queue
-  kUnknown,       // not a ticket this endpoint issued (or long forgotten)
+  kFailed,   // no ack after every retry, or pushed out of a full queue
+  kUnknown,  // not a ticket this endpoint issued (or long forgotten)
 };
 
 class Endpoint {

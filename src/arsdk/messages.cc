@@ -25,8 +25,7 @@ DecodeStatus DecodeOne(const std::vector<uint8_t>& payload, Message* out) {
 
 // Tries every alternative of the variant in turn: the one whose key matches decodes.
 template <size_t I = 0>
-DecodeStatus DecodeByKey(const CommandKey& key, const std::vector<uint8_t>& payload,
-                         Message* out) {
+DecodeStatus DecodeByKey(const CommandKey& key, const std::vector<uint8_t>& payload, Message* out) {
   if constexpr (I == std::variant_size_v<Message>) {
     return DecodeStatus::kUnknown;
   } else {
@@ -46,8 +45,8 @@ std::vector<MessageInfo> Infos(std::index_sequence<I...>) {
 }  // namespace
 
 const char* FlyingStateName(int32_t state) {
-  static const char* const kNames[] = {"landed",    "takingoff",   "hovering",
-                                       "flying",    "landing",     "emergency",
+  static const char* const kNames[] = {"landed",      "takingoff",     "hovering",
+                                       "flying",      "landing",       "emergency",
                                        "usertakeoff", "motor_ramping", "emergency_landing"};
   if (state < 0 || state > kEmergencyLanding) return "unknown";
   return kNames[state];

@@ -39,17 +39,38 @@ enum FlyingState : int32_t {
 const char* FlyingStateName(int32_t state);
 
 // ardrone3.PilotingState.NavigateHomeStateChanged
-enum NavigateHomeState : int32_t { kHomeAvailable = 0, kHomeInProgress = 1, kHomeUnavailable = 2,
-                                   kHomePending = 3 };
-enum NavigateHomeReason : int32_t { kReasonUserRequest = 0, kReasonConnectionLost = 1,
-                                    kReasonLowBattery = 2, kReasonFinished = 3, kReasonStopped = 4,
-                                    kReasonDisabled = 5, kReasonEnabled = 6 };
+enum NavigateHomeState : int32_t {
+  kHomeAvailable = 0,
+  kHomeInProgress = 1,
+  kHomeUnavailable = 2,
+  kHomePending = 3
+};
+enum NavigateHomeReason : int32_t {
+  kReasonUserRequest = 0,
+  kReasonConnectionLost = 1,
+  kReasonLowBattery = 2,
+  kReasonFinished = 3,
+  kReasonStopped = 4,
+  kReasonDisabled = 5,
+  kReasonEnabled = 6
+};
 // ardrone3.PilotingEvent.moveByEnd.error
-enum MoveByError : int32_t { kMoveOk = 0, kMoveUnknown = 1, kMoveBusy = 2, kMoveNotAvailable = 3,
-                             kMoveInterrupted = 4 };
+enum MoveByError : int32_t {
+  kMoveOk = 0,
+  kMoveUnknown = 1,
+  kMoveBusy = 2,
+  kMoveNotAvailable = 3,
+  kMoveInterrupted = 4
+};
 // camera.photo_result
-enum PhotoResult : int32_t { kTakingPhoto = 0, kPhotoTaken = 1, kPhotoSaved = 2,
-                             kPhotoErrorNoStorage = 3, kPhotoErrorBadState = 4, kPhotoError = 5 };
+enum PhotoResult : int32_t {
+  kTakingPhoto = 0,
+  kPhotoTaken = 1,
+  kPhotoSaved = 2,
+  kPhotoErrorNoStorage = 3,
+  kPhotoErrorBadState = 4,
+  kPhotoError = 5
+};
 // gimbal.frame_of_reference
 enum FrameOfReference : int32_t { kFrameNone = 0, kFrameRelative = 1, kFrameAbsolute = 2 };
 
@@ -463,36 +484,13 @@ struct PhotoProgress {
   }
 };
 
-using Message = std::variant<
-    FlatTrim,
-    TakeOff,
-    Pcmd,
-    Landing,
-    Emergency,
-    NavigateHome,
-    MoveBy,
-    SetMaxTilt,
-    SetMaxVerticalSpeed,
-    SetMaxRotationSpeed,
-    AllSettings,
-    AllStates,
-    TakePhoto,
-    AllSettingsChanged,
-    AllStatesChanged,
-    BatteryStateChanged,
-    FlyingStateChanged,
-    NavigateHomeStateChanged,
-    PositionChanged,
-    SpeedChanged,
-    AttitudeChanged,
-    AltitudeChanged,
-    MoveByEnd,
-    MaxTiltChanged,
-    MaxVerticalSpeedChanged,
-    MaxRotationSpeedChanged,
-    HomeChanged,
-    GimbalAttitude,
-    PhotoProgress>;
+using Message =
+    std::variant<FlatTrim, TakeOff, Pcmd, Landing, Emergency, NavigateHome, MoveBy, SetMaxTilt,
+                 SetMaxVerticalSpeed, SetMaxRotationSpeed, AllSettings, AllStates, TakePhoto,
+                 AllSettingsChanged, AllStatesChanged, BatteryStateChanged, FlyingStateChanged,
+                 NavigateHomeStateChanged, PositionChanged, SpeedChanged, AttitudeChanged,
+                 AltitudeChanged, MoveByEnd, MaxTiltChanged, MaxVerticalSpeedChanged,
+                 MaxRotationSpeedChanged, HomeChanged, GimbalAttitude, PhotoProgress>;
 
 enum class DecodeStatus {
   kOk,

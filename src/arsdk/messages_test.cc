@@ -70,8 +70,8 @@ TEST(ArsdkMessages, EventsRoundTrip) {
 
 TEST(ArsdkMessages, UnknownAndMalformedCommandsAreReportedNotThrown) {
   Message m;
-  EXPECT_EQ(DecodeCommand({1, 4}, &m), DecodeStatus::kMalformed);         // no header
-  EXPECT_EQ(DecodeCommand({1, 99, 3, 0}, &m), DecodeStatus::kUnknown);    // no such class
+  EXPECT_EQ(DecodeCommand({1, 4}, &m), DecodeStatus::kMalformed);              // no header
+  EXPECT_EQ(DecodeCommand({1, 99, 3, 0}, &m), DecodeStatus::kUnknown);         // no such class
   EXPECT_EQ(DecodeCommand({1, 4, 4, 0, 1, 2}, &m), DecodeStatus::kMalformed);  // short args
   std::vector<uint8_t> takeoff = EncodeCommand(TakeOff{});
   takeoff.push_back(0);  // trailing byte: not what the XML defines

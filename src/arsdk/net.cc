@@ -46,8 +46,7 @@ int BoundPort(int fd) {
 }
 
 double Now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 // Reads until a complete JSON object has arrived (or NUL, EOF, timeout).
@@ -200,9 +199,9 @@ std::string UdpSocket::peer_host() const {
 bool UdpSocket::Send(const std::vector<uint8_t>& bytes) {
   std::lock_guard<std::mutex> lock(mu_);
   if (peer_.empty()) return false;
-  const ssize_t n = ::sendto(fd_, bytes.data(), bytes.size(), 0,
-                             reinterpret_cast<const sockaddr*>(peer_.data()),
-                             static_cast<socklen_t>(peer_.size()));
+  const ssize_t n =
+      ::sendto(fd_, bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(peer_.data()),
+               static_cast<socklen_t>(peer_.size()));
   return n == static_cast<ssize_t>(bytes.size());
 }
 
@@ -214,8 +213,8 @@ std::vector<Datagram> UdpSocket::Receive(int timeout_ms) {
   for (;;) {
     sockaddr_in from{};
     socklen_t len = sizeof(from);
-    const ssize_t n = ::recvfrom(fd_, buf, sizeof(buf), MSG_DONTWAIT,
-                                 reinterpret_cast<sockaddr*>(&from), &len);
+    const ssize_t n =
+        ::recvfrom(fd_, buf, sizeof(buf), MSG_DONTWAIT, reinterpret_cast<sockaddr*>(&from), &len);
     if (n < 0) break;
     Datagram d;
     d.bytes.assign(buf, buf + n);
@@ -337,8 +336,7 @@ DiscoveryServer::~DiscoveryServer() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-std::vector<DiscoveryServer::Handshake> DiscoveryServer::Poll(int timeout_ms,
-                                                              int read_timeout_ms) {
+std::vector<DiscoveryServer::Handshake> DiscoveryServer::Poll(int timeout_ms, int read_timeout_ms) {
   std::vector<Handshake> out;
   pollfd p{fd_, POLLIN, 0};
   int wait = timeout_ms;

@@ -86,8 +86,7 @@ TEST(ArsdkNet, NoDroneIsAClearError) {
     Discover("127.0.0.1", port, DiscoveryRequest{}, 1.0);
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("127.0.0.1:" + std::to_string(port)),
-              std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("127.0.0.1:" + std::to_string(port)), std::string::npos)
         << e.what();
   }
 }

@@ -13,8 +13,8 @@ TEST(ArsdkPiloting, PercentagesFollowTheReportedLimits) {
   lim.max_vertical_mps = 2;
   lim.max_rotation_dps = 90;
   Command c;
-  c.vertical = -1;                        // climb 1 m/s
-  c.yaw_rate = 45.0 * M_PI / 180.0;       // half the max, clockwise
+  c.vertical = -1;                   // climb 1 m/s
+  c.yaw_rate = 45.0 * M_PI / 180.0;  // half the max, clockwise
   Pcmd p = PcmdFromCommand(c, lim, kDefaultDragPerS);
   EXPECT_EQ(p.gaz, 50);
   EXPECT_EQ(p.yaw, 50);

@@ -23,18 +23,18 @@
 namespace doac::arsdk {
 
 enum FrameType : uint8_t {
-  kFrameAck = 1,             // acknowledges one frame of buffer (id - 128)
-  kFrameData = 2,            // best effort
-  kFrameLowLatency = 3,      // best effort, video
-  kFrameDataWithAck = 4,     // the peer answers with kFrameAck; retried until it does
+  kFrameAck = 1,          // acknowledges one frame of buffer (id - 128)
+  kFrameData = 2,         // best effort
+  kFrameLowLatency = 3,   // best effort, video
+  kFrameDataWithAck = 4,  // the peer answers with kFrameAck; retried until it does
 };
 
 // Buffer ids. c2d: controller to drone; d2c: drone to controller.
-constexpr uint8_t kBufferPing = 0;          // either side pings, payload echoed on kBufferPong
+constexpr uint8_t kBufferPing = 0;  // either side pings, payload echoed on kBufferPong
 constexpr uint8_t kBufferPong = 1;
-constexpr uint8_t kBufferC2dNonAck = 10;    // PCMD and other streamed commands
-constexpr uint8_t kBufferC2dAck = 11;       // commands that must arrive
-constexpr uint8_t kBufferC2dEmergency = 12; // Emergency: acknowledged, retried forever
+constexpr uint8_t kBufferC2dNonAck = 10;     // PCMD and other streamed commands
+constexpr uint8_t kBufferC2dAck = 11;        // commands that must arrive
+constexpr uint8_t kBufferC2dEmergency = 12;  // Emergency: acknowledged, retried forever
 constexpr uint8_t kBufferD2cVideo = 125;
 constexpr uint8_t kBufferD2cEvent = 126;    // acknowledged events (states, settings)
 constexpr uint8_t kBufferD2cNavdata = 127;  // streamed telemetry (attitude, speed, altitude)

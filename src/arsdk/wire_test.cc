@@ -73,7 +73,7 @@ TEST(ArsdkWire, ArgumentsRoundTripLittleEndian) {
   EXPECT_EQ(b[0], 143);
   EXPECT_EQ(b[2], 40);
   EXPECT_EQ(b[3], 0);
-  EXPECT_EQ(b[6], 0x34);  // u16 low byte first
+  EXPECT_EQ(b[6], 0x34);   // u16 low byte first
   EXPECT_EQ(b.back(), 0);  // string NUL
   CommandKey key;
   ASSERT_TRUE(ReadCommandKey(b, &key));

@@ -143,7 +143,8 @@ void SimAnafi::Handle(const as::Message& m) {
     const double c = std::cos(d.yaw), s = std::sin(d.yaw);
     move_start_ = d.pos;
     move_yaw_start_ = d.yaw;
-    move_target_ = d.pos + Eigen::Vector3d(mv->dx * c - mv->dy * s, mv->dx * s + mv->dy * c, mv->dz);
+    move_target_ =
+        d.pos + Eigen::Vector3d(mv->dx * c - mv->dy * s, mv->dx * s + mv->dy * c, mv->dz);
     move_yaw_target_ = d.yaw + mv->dpsi;
     moving_ = std::isfinite(move_target_.sum()) && std::isfinite(move_yaw_target_);
     if (!moving_) {
@@ -152,16 +153,16 @@ void SimAnafi::Handle(const as::Message& m) {
       Send(e);
     }
   } else if (auto* t = std::get_if<as::SetMaxTilt>(&m)) {
-    limits_.max_tilt_deg = Clamp(t->current, cfg_.min_limits.max_tilt_deg,
-                                 cfg_.max_limits.max_tilt_deg);
+    limits_.max_tilt_deg =
+        Clamp(t->current, cfg_.min_limits.max_tilt_deg, cfg_.max_limits.max_tilt_deg);
     SendAllSettings();
   } else if (auto* v = std::get_if<as::SetMaxVerticalSpeed>(&m)) {
-    limits_.max_vertical_mps = Clamp(v->current, cfg_.min_limits.max_vertical_mps,
-                                     cfg_.max_limits.max_vertical_mps);
+    limits_.max_vertical_mps =
+        Clamp(v->current, cfg_.min_limits.max_vertical_mps, cfg_.max_limits.max_vertical_mps);
     SendAllSettings();
   } else if (auto* r = std::get_if<as::SetMaxRotationSpeed>(&m)) {
-    limits_.max_rotation_dps = Clamp(r->current, cfg_.min_limits.max_rotation_dps,
-                                     cfg_.max_limits.max_rotation_dps);
+    limits_.max_rotation_dps =
+        Clamp(r->current, cfg_.min_limits.max_rotation_dps, cfg_.max_limits.max_rotation_dps);
     SendAllSettings();
   } else if (std::holds_alternative<as::AllSettings>(m)) {
     SendAllSettings();

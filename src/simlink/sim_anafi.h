@@ -32,12 +32,12 @@
 namespace doac {
 
 struct SimAnafiConfig {
-  std::string bind_host;       // "" = all interfaces
-  int discovery_port = 44444;  // 0: any free port
-  int c2d_port = 0;            // 0: any free port (a real Anafi uses 2233)
-  bool start_on_ground = false;  // false: airborne and hovering (handed over)
-  arsdk::PilotingLimits limits{20, 2.0, 60};        // reported at connection
-  arsdk::PilotingLimits min_limits{5, 0.5, 10};     // bounds of the settings
+  std::string bind_host;                         // "" = all interfaces
+  int discovery_port = 44444;                    // 0: any free port
+  int c2d_port = 0;                              // 0: any free port (a real Anafi uses 2233)
+  bool start_on_ground = false;                  // false: airborne and hovering (handed over)
+  arsdk::PilotingLimits limits{20, 2.0, 60};     // reported at connection
+  arsdk::PilotingLimits min_limits{5, 0.5, 10};  // bounds of the settings
   arsdk::PilotingLimits max_limits{40, 4.0, 200};
   double drag_per_s = arsdk::kDefaultDragPerS;
   double pcmd_timeout_s = 0.5;

@@ -35,9 +35,8 @@ AnafiVehicleConfig AnafiVehicleFromConfig(const Json& config) {
   c.max_tilt_deg = GetNumber(s, "max_tilt_deg", c.max_tilt_deg, w);
   c.max_vertical_speed_mps = GetNumber(s, "max_vertical_speed_mps", c.max_vertical_speed_mps, w);
   c.max_rotation_speed_dps = GetNumber(s, "max_rotation_speed_dps", c.max_rotation_speed_dps, w);
-  c.gimbal_pitch_deg = GetNumber(s, "gimbal_pitch_deg", GetNumber(v, "gimbal_pitch_deg",
-                                                                    c.gimbal_pitch_deg, "vehicle"),
-                                 w);
+  c.gimbal_pitch_deg = GetNumber(
+      s, "gimbal_pitch_deg", GetNumber(v, "gimbal_pitch_deg", c.gimbal_pitch_deg, "vehicle"), w);
   c.link.ack_timeout_s = GetNumber(s, "ack_timeout_s", c.link.ack_timeout_s, w);
   c.link.max_retries = GetInt(s, "max_retries", c.link.max_retries, w);
   if (c.d2c_port < 0 || c.d2c_port > 65535) throw Error(w + ".d2c_port: must be 0..65535");
@@ -75,9 +74,9 @@ AnafiVehicle::AnafiVehicle(const std::string& host, int discovery_port,
   const as::DiscoveryReply reply = as::Discover(host, discovery_port, req, cfg_.connect_timeout_s);
   socket_->SetPeer(host, reply.c2d_port);
   drone_host_ = socket_->peer_host();
-  endpoint_ = std::make_unique<as::Endpoint>(
-      as::Role::kController, cfg_.link,
-      [this](const std::vector<uint8_t>& d) { socket_->Send(d); });
+  endpoint_ =
+      std::make_unique<as::Endpoint>(as::Role::kController, cfg_.link,
+                                     [this](const std::vector<uint8_t>& d) { socket_->Send(d); });
   t0_ = clock_();
   tel_.battery_frac = NAN;  // unknown until the drone says
   tel_.gimbal_pitch_deg = cfg_.gimbal_pitch_deg;
@@ -178,8 +177,7 @@ void AnafiVehicle::Handle(const as::Message& m) {
 as::Pcmd AnafiVehicle::PcmdNow(double now) {
   const bool fresh = now - cmd_time_ <= cfg_.setpoint_timeout_s;
   const bool link = last_rx_ >= 0 && now - last_rx_ <= cfg_.link_timeout_s;
-  if (!streaming_ || !fresh || !link || !Airborne(flying_state_) ||
-      limits_known_ != kAllLimits) {
+  if (!streaming_ || !fresh || !link || !Airborne(flying_state_) || limits_known_ != kAllLimits) {
     return as::Pcmd{};
   }
   bool saturated = false;
@@ -258,9 +256,9 @@ void AnafiVehicle::TriggerCamera() {
 
 bool AnafiVehicle::WaitFor(const std::function<bool()>& pred, double timeout_s) {
   std::unique_lock<std::mutex> lock(mu_);
-  return cv_.wait_for(lock, std::chrono::duration<double>(timeout_s),
-                      [&] { return pred() || stop_; }) &&
-         pred();
+  return cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] {
+    return pred() || stop_;
+  }) && pred();
 }
 
 bool AnafiVehicle::WaitConnected(double timeout_s) {
