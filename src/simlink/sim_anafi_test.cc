@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <optional>
 #include <thread>
 
 #include "core/error.h"
@@ -166,6 +167,43 @@ TEST(SimAnafi, PhotoAndReturnHome) {
   EXPECT_EQ(rig.drone().photos(), 1);
   ASSERT_TRUE(v->ReturnToLaunch());
   EXPECT_FALSE(v->GetStatus().in_control);
+}
+
+// A bare ARSDK controller (no AnafiVehicle): handshake, then moveBy.
+TEST(SimAnafi, MoveByFliesTheRelativeMoveAndReportsIt) {
+  Rig rig(false);
+  arsdk::UdpSocket udp(0, "127.0.0.1");
+  arsdk::DiscoveryRequest req;
+  req.d2c_port = udp.port();
+  const arsdk::DiscoveryReply rep =
+      arsdk::Discover("127.0.0.1", rig.drone().discovery_port(), req, 5);
+  udp.SetPeer("127.0.0.1", rep.c2d_port);
+  arsdk::Endpoint ctl(arsdk::Role::kController, arsdk::EndpointConfig{},
+                      [&](const std::vector<uint8_t>& d) { udp.Send(d); });
+  const Eigen::Vector3d p0 = rig.drone().world().drone().pos;
+  const double yaw0 = rig.drone().world().drone().yaw;
+  const uint64_t t = ctl.Send(arsdk::MoveBy{3.0f, 0.0f, -1.0f, 0.5f}, MonotonicSeconds());
+  std::optional<arsdk::MoveByEnd> end;
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        for (const auto& d : udp.Receive(0)) {
+          for (const auto& m : ctl.Receive(d.bytes.data(), d.bytes.size(), MonotonicSeconds())) {
+            if (auto* e = std::get_if<arsdk::MoveByEnd>(&m)) end = *e;
+          }
+        }
+        ctl.Tick(MonotonicSeconds());
+        return end.has_value();
+      },
+      10));
+  EXPECT_EQ(ctl.State(t), arsdk::SendState::kAcknowledged);
+  EXPECT_EQ(end->error, arsdk::kMoveOk);
+  EXPECT_NEAR(end->dx, 3.0, 0.15);
+  EXPECT_NEAR(end->dz, -1.0, 0.15);
+  EXPECT_NEAR(end->dpsi, 0.5, 0.03);
+  const sim::DroneState& d = rig.drone().world().drone();
+  const Eigen::Vector3d fwd(std::cos(yaw0), std::sin(yaw0), 0);
+  EXPECT_NEAR((d.pos - p0).dot(fwd), 3.0, 0.3);  // forward along the heading at the start
+  EXPECT_NEAR(d.altitude() - (-p0.z()), 1.0, 0.3);
 }
 
 TEST(OpenAnafiVehicle, RejectsMalformedUrlsAndAbsentDrones) {
