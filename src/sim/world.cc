@@ -4,11 +4,11 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/geo.h"
 
 namespace doac::sim {
 namespace {
 
-constexpr double kEarthRadiusM = 6378137.0;
 constexpr double kDeg = M_PI / 180.0;
 
 double Uniform(std::mt19937_64& rng, double lo, double hi) {
@@ -54,13 +54,7 @@ double WrapPi(double a) {
 }
 
 void LocalToGps(const GeoOrigin& o, double north_m, double east_m, double* lat, double* lon) {
-  *lat = o.lat_deg + north_m / kEarthRadiusM / kDeg;
-  *lon = o.lon_deg + east_m / (kEarthRadiusM * std::cos(o.lat_deg * kDeg)) / kDeg;
-}
-
-void GpsToLocal(const GeoOrigin& o, double lat, double lon, double* north_m, double* east_m) {
-  *north_m = (lat - o.lat_deg) * kDeg * kEarthRadiusM;
-  *east_m = (lon - o.lon_deg) * kDeg * kEarthRadiusM * std::cos(o.lat_deg * kDeg);
+  LocalToGeo(o.lat_deg, o.lon_deg, north_m, east_m, lat, lon);
 }
 
 const char* BehaviourName(Behaviour b) {

@@ -29,8 +29,6 @@ struct GeoOrigin {
 };
 // North/east metres to latitude/longitude (equirectangular; fine for < 10 km).
 void LocalToGps(const GeoOrigin& o, double north_m, double east_m, double* lat, double* lon);
-// The inverse: latitude/longitude to north/east metres from the origin.
-void GpsToLocal(const GeoOrigin& o, double lat, double lon, double* north_m, double* east_m);
 
 // Body size and temperament of one species.
 struct Species {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/geo.h"
 
 namespace doac {
 namespace as = arsdk;
@@ -127,7 +128,7 @@ void AnafiVehicle::Handle(const as::Message& m) {
   tel_.t = clock_() - t0_;
   auto update_local = [this] {
     if (!tel_.has_gps || !have_home_) return;
-    sim::GpsToLocal(origin_, tel_.lat_deg, tel_.lon_deg, &tel_.north_m, &tel_.east_m);
+    GeoToLocal(home_lat_, home_lon_, tel_.lat_deg, tel_.lon_deg, &tel_.north_m, &tel_.east_m);
     tel_.has_local = true;
   };
   if (auto* p = std::get_if<as::PositionChanged>(&m)) {
@@ -139,7 +140,7 @@ void AnafiVehicle::Handle(const as::Message& m) {
     }
   } else if (auto* h = std::get_if<as::HomeChanged>(&m)) {
     if (std::abs(h->latitude) <= 90 && std::abs(h->longitude) <= 180) {
-      origin_.lat_deg = h->latitude, origin_.lon_deg = h->longitude, origin_.alt_m = h->altitude;
+      home_lat_ = h->latitude, home_lon_ = h->longitude;
       have_home_ = true;
       update_local();
     }

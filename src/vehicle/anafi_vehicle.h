@@ -35,7 +35,6 @@
 #include "arsdk/endpoint.h"
 #include "arsdk/net.h"
 #include "arsdk/piloting.h"
-#include "sim/world.h"
 #include "vehicle/vehicle.h"
 
 namespace doac {
@@ -114,7 +113,7 @@ class AnafiVehicle : public Vehicle {
   double last_rx_ = -1;  // clock_() of the newest datagram
   Telemetry tel_;
   bool have_home_ = false;
-  sim::GeoOrigin origin_;
+  double home_lat_ = 0, home_lon_ = 0;  // the local NED origin
   arsdk::PilotingLimits limits_;
   int limits_known_ = 0;  // bit 0 tilt, 1 vertical, 2 rotation
   bool gimbal_known_ = false;
