@@ -76,7 +76,8 @@ doac_library(doac_perception src/perception doac_core ${OpenCV_LIBS})
 target_link_libraries(doac_perception PRIVATE ${TORCH_LIBRARIES})
 target_precompile_headers(doac_perception PRIVATE <torch/script.h>)
 doac_library(doac_sim src/sim doac_mission doac_media doac_core ${OpenCV_LIBS})
-doac_library(doac_vehicle src/vehicle doac_sim doac_mavlink doac_arsdk doac_core)
+doac_library(doac_vehicle src/vehicle doac_sim doac_mavlink doac_core)
+target_link_libraries(doac_vehicle PUBLIC doac_arsdk)
 # The simulator behind real links (ARSDK here; helper "run" moves the MAVLink one in).
 doac_library(doac_simlink src/simlink doac_vehicle doac_sim doac_arsdk doac_core)
 doac_library(doac_train src/train doac_perception doac_core ${OpenCV_LIBS})
@@ -92,12 +93,17 @@ foreach(t doac_perception_test doac_train_test)
   endif()
 endforeach()
 
+# Video archives on a cluster: `doac batch` (docs/batch.md).
+doac_library(doac_batch src/batch doac_eval doac_perception doac_media doac_core)
+
 # The one CLI: every apps/doac/*.cc registers its own subcommand.
 file(GLOB DOAC_APP_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/doac/*.cc)
 add_executable(doac ${DOAC_APP_SRCS})
-target_link_libraries(doac PRIVATE doac_eval doac_train doac_simlink doac_vehicle doac_perception
-                      doac_media doac_sim doac_mission doac_mavlink doac_arsdk doac_core
+target_link_libraries(doac PRIVATE doac_eval doac_train doac_vehicle doac_perception
+                      doac_media doac_sim doac_mission doac_mavlink doac_core
                       CLI11::CLI11 ${TORCH_LIBRARIES})
+target_link_libraries(doac PRIVATE doac_batch)
+target_link_libraries(doac PRIVATE doac_simlink doac_arsdk)
 
 # MAVLink interoperability with node-mavlink (npm, pinned); skipped (77) without node/npm.
 if(DOAC_BUILD_TESTS)
@@ -105,7 +111,16 @@ if(DOAC_BUILD_TESTS)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/mavlink_interop/run.sh $<TARGET_FILE:doac>
                    ${CMAKE_CURRENT_BINARY_DIR}/mavlink_interop)
   set_tests_properties(mavlink_interop PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
-  # ARSDK (Parrot Anafi) interoperability with node-bebop (npm, pinned); skipped (77) likewise.
+  # `doac batch` on a real one-node Slurm it starts itself (never skipped).
+  add_test(NAME slurm_batch
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/slurm/run.sh $<TARGET_FILE:doac>
+                   ${CMAKE_CURRENT_BINARY_DIR}/slurm_batch)
+  set_tests_properties(slurm_batch PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
+endif()
+
+# ARSDK (Parrot Anafi) interoperability with node-bebop (npm, pinned); skipped (77) without
+# node/npm.
+if(DOAC_BUILD_TESTS)
   add_test(NAME arsdk_interop
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/arsdk_interop/run.sh $<TARGET_FILE:doac>
                    ${CMAKE_CURRENT_BINARY_DIR}/arsdk_interop)
