@@ -282,19 +282,20 @@ int32_t AnafiVehicle::flying_state() const {
 }
 
 bool AnafiVehicle::Takeoff(double alt_m) {
-  if (!WaitConnected(cfg_.connect_timeout_s)) return false;
+  // Typed results (when Vehicle has them): each `return false` below is tagged.
+  if (!WaitConnected(cfg_.connect_timeout_s)) return false;  // no_link
   const int32_t state = flying_state();
   if (state == as::kLanded) {
     endpoint_->Send(as::TakeOff{}, MonotonicSeconds());
     // Accepted: the drone says it is taking off (or already airborne).
     if (!WaitFor([this] { return flying_state_ != as::kLanded; }, cfg_.command_timeout_s)) {
-      return false;
+      return false;  // denied (acknowledged but ignored) or no_link (never acknowledged)
     }
     if (!WaitFor([this] { return Airborne(flying_state_); }, cfg_.takeoff_timeout_s)) {
-      return false;
+      return false;  // timeout
     }
   } else if (!Airborne(state) && state != as::kTakingOff) {
-    return false;  // landing, emergency, ...: not ours to take over
+    return false;  // denied: landing, emergency, ...: not ours to take over
   }
   // The Anafi hovers about a metre up after TakeOff: climb the rest with PCMD.
   const double deadline = MonotonicSeconds() + cfg_.takeoff_timeout_s;
@@ -315,7 +316,7 @@ bool AnafiVehicle::Takeoff(double alt_m) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   Hover();
-  return false;
+  return false;  // timeout (or denied: the drone left the air while climbing)
 }
 
 bool AnafiVehicle::Land() {
