@@ -20,7 +20,7 @@
 #include "sim/scenario.h"
 #include "sim/world.h"
 #include "simlink/sim_anafi.h"
-#include "vehicle/sim_autopilot.h"
+#include "simlink/sim_autopilot.h"
 
 namespace doac::app {
 namespace {
