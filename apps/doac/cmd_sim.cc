@@ -11,6 +11,7 @@
 #include "apps/doac/command.h"
 #include "core/config.h"
 #include "core/error.h"
+#include "eval/arsdk_mission.h"
 #include "eval/montecarlo.h"
 #include "eval/report.h"
 #include "eval/sim_mission.h"
@@ -39,9 +40,13 @@ struct SimArgs {
 };
 
 void Run(const SimArgs& a) {
-  const bool mavlink = a.link == "mavlink";
-  if (!mavlink && a.link != "inproc")
-    throw Error("--link " + a.link + ": expected inproc or mavlink");
+  const bool mavlink = a.link == "mavlink", arsdk = a.link == "arsdk";
+  if (!mavlink && !arsdk && a.link != "inproc")
+    throw Error("--link " + a.link + ": expected inproc, mavlink or arsdk");
+  // Over a real link (MAVLink, or ARSDK as a Parrot Anafi): one episode at a time.
+  auto linked = [&](const SimEpisodeSpec& spec) {
+    return arsdk ? RunArsdkMission(spec) : RunSitlMission(spec);
+  };
   if (a.episodes < 1) throw Error("--episodes: must be >= 1");
   if (a.jobs < 1) throw Error("--jobs: must be >= 1");
   const Json base = a.config.empty() ? Json::object() : LoadConfigFile(a.config);
@@ -58,10 +63,10 @@ void Run(const SimArgs& a) {
   for (const std::string& p : policies) {
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<SimEpisodeMetrics> eps;
-    if (mavlink) {
+    if (mavlink || arsdk) {
       // Every setpoint crosses a real UDP socket; one episode at a time.
       for (int i = 0; i < a.episodes; ++i) {
-        eps.push_back(RunSitlMission({cfg, p, a.seed + static_cast<uint64_t>(i), ""}).metrics);
+        eps.push_back(linked({cfg, p, a.seed + static_cast<uint64_t>(i), ""}).metrics);
       }
     } else {
       eps = RunMonteCarlo(cfg, p, a.seed, a.episodes, a.jobs);
@@ -73,7 +78,7 @@ void Run(const SimArgs& a) {
       // The first seed again, now drawing: identical physics, plus files.
       const std::string dir = a.compare ? a.out + "/" + p : a.out;
       const SimEpisodeSpec spec{cfg, p, a.seed, dir};
-      shown.push_back(mavlink ? RunSitlMission(spec) : RunSimEpisode(spec));
+      shown.push_back(mavlink || arsdk ? linked(spec) : RunSimEpisode(spec));
     }
   }
   if (!a.no_outputs) {
@@ -127,7 +132,8 @@ void Setup(CLI::App& app) {
   sub->add_option("--jobs", a->jobs, "worker threads for Monte Carlo")->capture_default_str();
   sub->add_flag("--compare", a->compare, "run hover, track, paper and orbit on the same seeds");
   sub->add_option("--duration", a->duration, "flight seconds per episode (sim.duration_s)");
-  sub->add_option("--link", a->link, "inproc (default) or mavlink")->capture_default_str();
+  sub->add_option("--link", a->link, "inproc (default), mavlink or arsdk (as a Parrot Anafi)")
+      ->capture_default_str();
   sub->add_flag("--no-outputs", a->no_outputs, "headless: metrics only, no files");
   sub->callback([a] { Run(*a); });
 }

@@ -1,0 +1,127 @@
+#include "simlink/arsdk_plant.h"
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include "core/error.h"
+
+namespace doac {
+
+// Forwards to the AnafiVehicle and remembers that a PCMD is on its way.
+class ArsdkPlant::Lockstep : public Vehicle {
+ public:
+  Lockstep(AnafiVehicle* v, const SimAnafi* d) : v_(v), d_(d) {}
+  Telemetry GetTelemetry() override { return v_->GetTelemetry(); }
+  VehicleStatus GetStatus() override { return v_->GetStatus(); }
+  void SendVelocity(const Command& cmd) override {
+    before_ = d_->pcmd_received();
+    sent_ = true;
+    v_->SendVelocity(cmd);
+  }
+  void Hover() override { v_->Hover(); }
+  void TriggerCamera() override { v_->TriggerCamera(); }
+  bool Takeoff(double alt_m) override { return v_->Takeoff(alt_m); }
+  bool Land() override { return v_->Land(); }
+  bool ReturnToLaunch() override { return v_->ReturnToLaunch(); }
+  double Now() override { return v_->Now(); }
+  bool TakePending(uint64_t* before) {
+    if (!sent_) return false;
+    sent_ = false;
+    *before = before_;
+    return true;
+  }
+
+ private:
+  AnafiVehicle* v_;
+  const SimAnafi* d_;
+  uint64_t before_ = 0;
+  bool sent_ = false;
+};
+
+ArsdkPlant::ArsdkPlant(const sim::WorldConfig& cfg, uint64_t seed, const ArsdkPlantConfig& pc)
+    : world_(cfg, seed), cfg_(pc) {
+  SimAnafiConfig dc = pc.drone;
+  dc.bind_host = "127.0.0.1";
+  dc.discovery_port = pc.discovery_port;
+  dc.c2d_port = 0;
+  dc.start_on_ground = false;  // handed over hovering at the start altitude, as SitlPlant
+  drone_ = std::make_unique<SimAnafi>(&world_, dc);
+  SimAnafi* d = drone_.get();
+  // Connection with the drone answering in real time while the world stands
+  // still (Step(0) moves nothing and draws no random number), so the mission
+  // starts from the world the in-process simulator starts from.
+  std::atomic<bool> stop{false};
+  std::thread t([&] {
+    while (!stop) {
+      d->Step(0);
+      d->Service(5);
+    }
+  });
+  bool ok = false;
+  std::string why;
+  try {
+    anafi_ = std::make_unique<AnafiVehicle>("127.0.0.1", d->discovery_port(), pc.vehicle,
+                                            [d] { return d->now(); });
+    ok = anafi_->Takeoff(cfg.drone.start_alt_m);
+  } catch (const Error& e) {
+    why = e.what();
+  }
+  stop = true;
+  t.join();
+  if (!ok) {
+    anafi_.reset();
+    throw Error("arsdk: the simulated Anafi did not hand over control" +
+                (why.empty() ? std::string() : ": " + why));
+  }
+  vehicle_ = std::make_unique<Lockstep>(anafi_.get(), d);
+  next_wall_ = MonotonicSeconds();
+}
+
+ArsdkPlant::~ArsdkPlant() {
+  // The vehicle's threads stop before the drone and the world go.
+  vehicle_.reset();
+  anafi_.reset();
+}
+
+Vehicle& ArsdkPlant::vehicle() { return *vehicle_; }
+
+void ArsdkPlant::Advance(double dt) {
+  uint64_t before = 0;
+  if (vehicle_->TakePending(&before)) {
+    for (int i = 0; i < 20 && drone_->pcmd_received() == before; ++i) drone_->Service(5);
+  } else {
+    drone_->Service(0);
+  }
+  drone_->Step(dt);
+  for (int i = 0; i < 500 && anafi_->datagrams_received() < drone_->datagrams_sent(); ++i) {
+    std::this_thread::sleep_for(std::chrono::microseconds(100));
+  }
+  if (cfg_.realtime) {
+    next_wall_ += dt;
+    const double wait = next_wall_ - MonotonicSeconds();
+    if (wait > 0) std::this_thread::sleep_for(std::chrono::duration<double>(wait));
+  }
+}
+
+void ArsdkPlant::Finish() {
+  anafi_->Hover();
+  drone_->Service(5);
+}
+
+ArsdkLinkStats ArsdkPlant::Stats() const {
+  ArsdkLinkStats s;
+  const arsdk::EndpointStats a = anafi_->link_stats(), b = drone_->link_stats();
+  s.pcmd_sent = anafi_->pcmd_sent();
+  s.pcmd_received = drone_->pcmd_received();
+  s.pcmd_saturated = anafi_->pcmd_saturated();
+  s.events_received = a.messages_in;
+  s.retransmits = a.retransmits + b.retransmits;
+  s.given_up = a.given_up + b.given_up;
+  s.unknown = a.unknown_commands + b.unknown_commands;
+  s.photos = drone_->photos();
+  s.final_state = arsdk::FlyingStateName(drone_->flying_state());
+  return s;
+}
+
+}  // namespace doac
