@@ -42,30 +42,23 @@ struct Args {
   bool on_ground = false;
 };
 
-// The simulator as a Parrot Anafi over ARSDK.
-void RunArsdk(const Args& a) {
-  const arsdk::HostPort hp = arsdk::ParseHostPort(a.arsdk, 44444, "--arsdk " + a.arsdk);
-  if (a.c2d_port < 0 || a.c2d_port > 65535) throw Error("--c2d-port: must be 0..65535");
+// The world the simulated vehicle flies: scenario, configuration, overrides.
+sim::WorldConfig WorldFromArgs(const Args& a) {
   Json base = a.config.empty() ? Json::object() : LoadConfigFile(a.config);
   const Json cfg = SimMissionConfig(base, sim::LoadScenario(a.scenario), a.sets);
-  sim::World world(sim::WorldConfigFromConfig(cfg), a.seed);
-  SimAnafiConfig sc;
-  sc.bind_host = hp.host;
-  sc.discovery_port = hp.port;
-  sc.c2d_port = a.c2d_port;
-  sc.start_on_ground = a.on_ground;
-  SimAnafi drone(&world, sc);
+  return sim::WorldConfigFromConfig(cfg);
+}
+
+// Runs `drone` (SimAutopilot or SimAnafi) against the wall clock until
+// SIGINT / SIGTERM or --duration seconds of its time.
+template <class Drone>
+void Serve(Drone& drone, const sim::World& world, double duration_s) {
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
-  std::fprintf(stderr,
-               "sim-vehicle: ARSDK drone (Anafi), scenario %s, %zu animals, discovery port %d, "
-               "c2d port %d\n",
-               a.scenario.c_str(), world.animals().size(), drone.discovery_port(),
-               drone.c2d_port());
   std::thread timer;
-  if (a.duration_s > 0) {
+  if (duration_s > 0) {
     timer = std::thread([&] {
-      const double end = world.t() + a.duration_s;
+      const double end = world.t() + duration_s;
       while (!g_stop && drone.now() < end) {
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
       }
@@ -74,6 +67,25 @@ void RunArsdk(const Args& a) {
   }
   drone.Run(g_stop, 50);
   if (timer.joinable()) timer.join();
+}
+
+// The simulator as a Parrot Anafi over ARSDK.
+void RunArsdk(const Args& a) {
+  const arsdk::HostPort hp = arsdk::ParseHostPort(a.arsdk, 44444, "--arsdk " + a.arsdk);
+  if (a.c2d_port < 0 || a.c2d_port > 65535) throw Error("--c2d-port: must be 0..65535");
+  sim::World world(WorldFromArgs(a), a.seed);
+  SimAnafiConfig sc;
+  sc.bind_host = hp.host;
+  sc.discovery_port = hp.port;
+  sc.c2d_port = a.c2d_port;
+  sc.start_on_ground = a.on_ground;
+  SimAnafi drone(&world, sc);
+  std::fprintf(stderr,
+               "sim-vehicle: ARSDK drone (Anafi), scenario %s, %zu animals, discovery port %d, "
+               "c2d port %d\n",
+               a.scenario.c_str(), world.animals().size(), drone.discovery_port(),
+               drone.c2d_port());
+  Serve(drone, world, a.duration_s);
   const arsdk::EndpointStats ls = drone.link_stats();
   std::fprintf(stderr,
                "sim-vehicle: %.1f s, %llu PCMD, %d photos, state %s, unknown commands %llu, "
@@ -90,28 +102,15 @@ void Run(const Args& a) {
   if (a.url.rfind("udp://", 0) != 0) {
     throw Error("--mavlink " + a.url + ": expected udp://HOST:PORT or udp://:PORT");
   }
-  Json base = a.config.empty() ? Json::object() : LoadConfigFile(a.config);
-  const Json cfg = SimMissionConfig(base, sim::LoadScenario(a.scenario), a.sets);
-  sim::World world(sim::WorldConfigFromConfig(cfg), a.seed);
+  sim::World world(WorldFromArgs(a), a.seed);
   SimAutopilotConfig apc;
   apc.flavour = CheckFlavour(a.autopilot);
   apc.telemetry_hz = a.telemetry_hz;
   apc.start_on_ground = a.on_ground;
   SimAutopilot ap(&world, a.url, apc);
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
   std::fprintf(stderr, "sim-vehicle: %s autopilot, scenario %s, %zu animals, UDP port %d\n",
                a.autopilot.c_str(), a.scenario.c_str(), world.animals().size(), ap.port());
-  std::thread timer;
-  if (a.duration_s > 0) {
-    timer = std::thread([&] {
-      const double end = world.t() + a.duration_s;
-      while (!g_stop && ap.now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      g_stop = true;
-    });
-  }
-  ap.Run(g_stop, 50);
-  if (timer.joinable()) timer.join();
+  Serve(ap, world, a.duration_s);
   std::fprintf(stderr, "sim-vehicle: %.1f s, %llu setpoints, %d camera triggers, mode %s\n",
                world.t(), static_cast<unsigned long long>(ap.setpoints_received()),
                ap.camera_triggers(), ap.mode().c_str());
