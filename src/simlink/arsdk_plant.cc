@@ -8,37 +8,6 @@
 
 namespace doac {
 
-// Forwards to the AnafiVehicle and remembers that a PCMD is on its way.
-class ArsdkPlant::Lockstep : public Vehicle {
- public:
-  Lockstep(AnafiVehicle* v, const SimAnafi* d) : v_(v), d_(d) {}
-  Telemetry GetTelemetry() override { return v_->GetTelemetry(); }
-  VehicleStatus GetStatus() override { return v_->GetStatus(); }
-  void SendVelocity(const Command& cmd) override {
-    before_ = d_->pcmd_received();
-    sent_ = true;
-    v_->SendVelocity(cmd);
-  }
-  void Hover() override { v_->Hover(); }
-  void TriggerCamera() override { v_->TriggerCamera(); }
-  bool Takeoff(double alt_m) override { return v_->Takeoff(alt_m); }
-  bool Land() override { return v_->Land(); }
-  bool ReturnToLaunch() override { return v_->ReturnToLaunch(); }
-  double Now() override { return v_->Now(); }
-  bool TakePending(uint64_t* before) {
-    if (!sent_) return false;
-    sent_ = false;
-    *before = before_;
-    return true;
-  }
-
- private:
-  AnafiVehicle* v_;
-  const SimAnafi* d_;
-  uint64_t before_ = 0;
-  bool sent_ = false;
-};
-
 ArsdkPlant::ArsdkPlant(const sim::WorldConfig& cfg, uint64_t seed, const ArsdkPlantConfig& pc)
     : world_(cfg, seed), cfg_(pc) {
   SimAnafiConfig dc = pc.drone;
@@ -74,7 +43,7 @@ ArsdkPlant::ArsdkPlant(const sim::WorldConfig& cfg, uint64_t seed, const ArsdkPl
     throw Error("arsdk: the simulated Anafi did not hand over control" +
                 (why.empty() ? std::string() : ": " + why));
   }
-  vehicle_ = std::make_unique<Lockstep>(anafi_.get(), d);
+  vehicle_ = std::make_unique<LockstepVehicle>(anafi_.get(), [d] { return d->pcmd_received(); });
   next_wall_ = MonotonicSeconds();
 }
 

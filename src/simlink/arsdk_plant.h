@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <memory>
 
+#include "simlink/lockstep_vehicle.h"
 #include "simlink/plant.h"
 #include "simlink/sim_anafi.h"
 #include "vehicle/anafi_vehicle.h"
@@ -52,12 +53,11 @@ class ArsdkPlant : public SimPlant {
   ArsdkLinkStats Stats() const;
 
  private:
-  class Lockstep;
   sim::World world_;
   ArsdkPlantConfig cfg_;
   std::unique_ptr<SimAnafi> drone_;
   std::unique_ptr<AnafiVehicle> anafi_;
-  std::unique_ptr<Lockstep> vehicle_;
+  std::unique_ptr<LockstepVehicle> vehicle_;
   double next_wall_ = 0;
 };
 

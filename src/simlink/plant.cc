@@ -54,39 +54,6 @@ Vehicle& LocalPlant::vehicle() { return *vehicle_; }
 void LocalPlant::Advance(double dt) { world_.Step(dt, vehicle_->command()); }
 int LocalPlant::camera_triggers() const { return vehicle_->triggers(); }
 
-// MavlinkVehicle, remembering how many setpoints the autopilot had when the
-// newest one was sent, so Advance() can wait for exactly that one.
-class SitlPlant::Lockstep : public Vehicle {
- public:
-  Lockstep(MavlinkVehicle* v, const SimAutopilot* ap) : v_(v), ap_(ap) {}
-  Telemetry GetTelemetry() override { return v_->GetTelemetry(); }
-  VehicleStatus GetStatus() override { return v_->GetStatus(); }
-  void SendVelocity(const Command& cmd) override {
-    before_ = ap_->setpoints_received();
-    sent_ = true;
-    v_->SendVelocity(cmd);
-  }
-  void Hover() override { v_->Hover(); }
-  void TriggerCamera() override { v_->TriggerCamera(); }
-  bool Takeoff(double alt_m) override { return v_->Takeoff(alt_m); }
-  bool Land() override { return v_->Land(); }
-  bool ReturnToLaunch() override { return v_->ReturnToLaunch(); }
-  double Now() override { return v_->Now(); }
-  // True once per sent setpoint: the count it must exceed.
-  bool TakePending(uint64_t* before) {
-    if (!sent_) return false;
-    sent_ = false;
-    *before = before_;
-    return true;
-  }
-
- private:
-  MavlinkVehicle* v_;
-  const SimAutopilot* ap_;
-  uint64_t before_ = 0;
-  bool sent_ = false;
-};
-
 SitlPlant::SitlPlant(const sim::WorldConfig& cfg, uint64_t seed, const SitlPlantConfig& pc)
     : world_(cfg, seed), cfg_(pc) {
   SimAutopilotConfig apc;
@@ -98,7 +65,8 @@ SitlPlant::SitlPlant(const sim::WorldConfig& cfg, uint64_t seed, const SitlPlant
   SimAutopilot* ap = ap_.get();
   mav_ = std::make_unique<MavlinkVehicle>("udp://127.0.0.1:" + std::to_string(ap->port()),
                                           pc.vehicle, [ap] { return ap->now(); });
-  vehicle_ = std::make_unique<Lockstep>(mav_.get(), ap);
+  vehicle_ =
+      std::make_unique<LockstepVehicle>(mav_.get(), [ap] { return ap->setpoints_received(); });
   // Hand-over (mode, arm) with the autopilot answering in real time while
   // the world stands still (World::Step(0) changes nothing and draws no
   // random number): the mission then starts from the very world the

@@ -16,6 +16,7 @@
 
 #include "core/types.h"
 #include "sim/world.h"
+#include "simlink/lockstep_vehicle.h"
 #include "simlink/sim_autopilot.h"
 #include "vehicle/mavlink_vehicle.h"
 #include "vehicle/vehicle.h"
@@ -92,12 +93,11 @@ class SitlPlant : public SimPlant {
   SitlLinkStats Stats() const;
 
  private:
-  class Lockstep;
   sim::World world_;
   SitlPlantConfig cfg_;
   std::unique_ptr<SimAutopilot> ap_;
   std::unique_ptr<MavlinkVehicle> mav_;
-  std::unique_ptr<Lockstep> vehicle_;
+  std::unique_ptr<LockstepVehicle> vehicle_;
   double next_wall_ = 0;
 };
 
