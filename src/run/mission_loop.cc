@@ -35,6 +35,7 @@ struct Outputs {
   Outputs(const MissionLoopOptions& o) {
     if (o.out_dir.empty()) return;
     MakeDirs(o.out_dir);
+    RemoveStaleTemps(o.out_dir);  // left by a mission that died mid-write
     const std::filesystem::path dir(o.out_dir);
     events = std::make_unique<EventsLog>((dir / "events.csv").string());
     CaptureWriterOptions wo;
