@@ -68,6 +68,7 @@ endfunction()
 doac_library(doac_core src/core yaml-cpp nlohmann_json::nlohmann_json Eigen3::Eigen
              Threads::Threads)
 doac_library(doac_mavlink src/mavlink doac_core)
+doac_library(doac_arsdk src/arsdk doac_core)
 doac_library(doac_tracking src/tracking doac_core)
 doac_library(doac_mission src/mission doac_tracking doac_core)
 doac_library(doac_media src/media doac_core ${OpenCV_LIBS} PkgConfig::EXIV2)
@@ -83,6 +84,8 @@ doac_library(doac_simlink src/simlink doac_sim doac_vehicle doac_mavlink doac_co
 if(TARGET doac_vehicle_test)
   target_link_libraries(doac_vehicle_test PRIVATE doac_simlink)
 endif()
+target_link_libraries(doac_vehicle PUBLIC doac_arsdk)
+target_link_libraries(doac_simlink PUBLIC doac_arsdk)
 doac_library(doac_train src/train doac_perception doac_core ${OpenCV_LIBS})
 target_link_libraries(doac_train PRIVATE ${TORCH_LIBRARIES})
 target_precompile_headers(doac_train REUSE_FROM doac_perception)
@@ -109,6 +112,7 @@ target_link_libraries(doac PRIVATE doac_eval doac_run doac_simlink doac_train do
                       doac_media doac_sim doac_mission doac_mavlink doac_core
                       CLI11::CLI11 ${TORCH_LIBRARIES})
 target_link_libraries(doac PRIVATE doac_batch)
+target_link_libraries(doac PRIVATE doac_simlink doac_arsdk)
 
 # MAVLink interoperability with node-mavlink (npm, pinned); skipped (77) without node/npm.
 if(DOAC_BUILD_TESTS)
@@ -121,6 +125,15 @@ if(DOAC_BUILD_TESTS)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/slurm/run.sh $<TARGET_FILE:doac>
                    ${CMAKE_CURRENT_BINARY_DIR}/slurm_batch)
   set_tests_properties(slurm_batch PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
+endif()
+
+# ARSDK (Parrot Anafi) interoperability with node-bebop (npm, pinned); skipped (77) without
+# node/npm.
+if(DOAC_BUILD_TESTS)
+  add_test(NAME arsdk_interop
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/arsdk_interop/run.sh $<TARGET_FILE:doac>
+                   ${CMAKE_CURRENT_BINARY_DIR}/arsdk_interop)
+  set_tests_properties(arsdk_interop PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
 
 if(DOAC_BUILD_BENCH)
