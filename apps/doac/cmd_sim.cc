@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,6 +16,7 @@
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/error.h"
+#include "eval/arsdk_mission.h"
 #include "eval/montecarlo.h"
 #include "eval/report.h"
 #include "eval/sim_mission.h"
@@ -51,7 +53,8 @@ void OnStop(int) { g_stop = true; }
 
 // The mission a person watches: one episode, paced, with the live view and
 // the ground station when asked; every shown episode writes track.csv.
-SimEpisodeResult FlyShown(const SimArgs& a, SimEpisodeSpec spec, bool mavlink) {
+SimEpisodeResult FlyShown(const SimArgs& a, SimEpisodeSpec spec,
+                          const std::function<SimEpisodeResult(const SimEpisodeSpec&)>& fly) {
   ui::OperatorViewOptions vo;
   vo.ui = a.ui;
   vo.gcs = a.gcs;
@@ -68,13 +71,20 @@ SimEpisodeResult FlyShown(const SimArgs& a, SimEpisodeSpec spec, bool mavlink) {
     if (watched) lo->stop = &g_stop;
     view.Attach(lo, ui::SimExposurePainter(source, 960));
   };
-  return mavlink ? RunSitlMission(spec) : RunSimEpisode(spec);
+  return fly(spec);
 }
 
 void Run(const SimArgs& a) {
-  const bool mavlink = a.link == "mavlink";
-  if (!mavlink && a.link != "inproc")
-    throw Error("--link " + a.link + ": expected inproc or mavlink");
+  const bool mavlink = a.link == "mavlink", arsdk = a.link == "arsdk";
+  if (!mavlink && !arsdk && a.link != "inproc")
+    throw Error("--link " + a.link + ": expected inproc, mavlink or arsdk");
+  // Over a real link (MAVLink, or ARSDK as a Parrot Anafi): one episode at a time.
+  auto linked = [&](const SimEpisodeSpec& spec) {
+    return arsdk ? RunArsdkMission(spec) : RunSitlMission(spec);
+  };
+  auto fly = [&](const SimEpisodeSpec& spec) {
+    return mavlink || arsdk ? linked(spec) : RunSimEpisode(spec);
+  };
   if (a.episodes < 1) throw Error("--episodes: must be >= 1");
   if (!a.compare && std::find(kPolicies.begin(), kPolicies.end(), a.policy) == kPolicies.end()) {
     throw Error("--policy " + a.policy +
@@ -105,7 +115,7 @@ void Run(const SimArgs& a) {
     std::signal(SIGINT, OnStop);
     std::signal(SIGTERM, OnStop);
     const auto t0 = std::chrono::steady_clock::now();
-    const SimEpisodeResult r = FlyShown(a, {cfg, a.policy, a.seed, a.out}, mavlink);
+    const SimEpisodeResult r = FlyShown(a, {cfg, a.policy, a.seed, a.out}, fly);
     SimAggregate agg = Aggregate({r.metrics});
     agg.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     SimReportInput in;
@@ -126,10 +136,10 @@ void Run(const SimArgs& a) {
   for (const std::string& p : policies) {
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<SimEpisodeMetrics> eps;
-    if (mavlink) {
+    if (mavlink || arsdk) {
       // Every setpoint crosses a real UDP socket; one episode at a time.
       for (int i = 0; i < a.episodes; ++i) {
-        eps.push_back(RunSitlMission({cfg, p, a.seed + static_cast<uint64_t>(i), ""}).metrics);
+        eps.push_back(linked({cfg, p, a.seed + static_cast<uint64_t>(i), ""}).metrics);
       }
     } else {
       eps = RunMonteCarlo(cfg, p, a.seed, a.episodes, a.jobs);
@@ -140,7 +150,7 @@ void Run(const SimArgs& a) {
     if (!a.no_outputs) {
       // The first seed again, now drawing: identical physics, plus files.
       const std::string dir = a.compare ? a.out + "/" + p : a.out;
-      shown.push_back(FlyShown(a, {cfg, p, a.seed, dir}, mavlink));
+      shown.push_back(FlyShown(a, {cfg, p, a.seed, dir}, fly));
     }
   }
   if (!a.no_outputs) {
@@ -194,7 +204,8 @@ void Setup(CLI::App& app) {
   sub->add_option("--jobs", a->jobs, "worker threads for Monte Carlo")->capture_default_str();
   sub->add_flag("--compare", a->compare, "run hover, track, paper and orbit on the same seeds");
   sub->add_option("--duration", a->duration, "flight seconds per episode (sim.duration_s)");
-  sub->add_option("--link", a->link, "inproc (default) or mavlink")->capture_default_str();
+  sub->add_option("--link", a->link, "inproc (default), mavlink or arsdk (as a Parrot Anafi)")
+      ->capture_default_str();
   sub->add_flag("--no-outputs", a->no_outputs, "headless: metrics only, no files");
   sub->add_option("--ui", a->ui,
                   "watch the mission live in a browser at [HOST:]PORT (loopback unless a host "

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "vehicle/anafi_vehicle.h"
 #include "vehicle/mavlink_vehicle.h"
 #include "vehicle/vehicle.h"
 #include "vehicle/vehicle_registry.h"
@@ -46,8 +47,9 @@ std::unique_ptr<Vehicle> OpenVehicle(const std::string& url, const Json& config)
     }
     return std::make_unique<MavlinkVehicle>(udp, MavlinkVehicleFromConfig(config));
   }
+  if (url.rfind("anafi:", 0) == 0) return OpenAnafiVehicle(url, config);
   throw Error("--vehicle " + url +
-              ": expected sim, mavlink:udp://HOST:PORT or mavlink:udp://:PORT");
+              ": expected sim, mavlink:udp://HOST:PORT, mavlink:udp://:PORT or anafi:HOST[:PORT]");
 }
 
 }  // namespace doac
