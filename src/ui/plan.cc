@@ -8,18 +8,30 @@ constexpr double kEarthRadiusM = 6371008.8;
 }  // namespace
 
 std::optional<PlanPoint> PlanFrame::Locate(const Telemetry& t) {
-  if (t.has_local && std::isfinite(t.north_m) && std::isfinite(t.east_m)) {
-    return PlanPoint{t.north_m, t.east_m};
+  const double rad = M_PI / 180.0;
+  const bool gps = t.has_gps && std::isfinite(t.lat_deg) && std::isfinite(t.lon_deg);
+  const bool local = t.has_local && std::isfinite(t.north_m) && std::isfinite(t.east_m);
+  if (gps && local && !local_origin_) {
+    // The GPS point of local (0, 0): both kinds of position share one frame.
+    local_origin_ = has_origin_ = true;
+    lat0_ = t.lat_deg - t.north_m / kEarthRadiusM / rad;
+    lon0_ = t.lon_deg - t.east_m / (kEarthRadiusM * std::cos(t.lat_deg * rad)) / rad;
   }
-  if (!t.has_gps || !std::isfinite(t.lat_deg) || !std::isfinite(t.lon_deg)) return std::nullopt;
+  if (local) return PlanPoint{t.north_m, t.east_m};
+  if (!gps) return std::nullopt;
   if (!has_origin_) {
     has_origin_ = true;
     lat0_ = t.lat_deg;
     lon0_ = t.lon_deg;
   }
+  return LocateGps(t.lat_deg, t.lon_deg);
+}
+
+std::optional<PlanPoint> PlanFrame::LocateGps(double lat_deg, double lon_deg) const {
+  if (!has_origin_ || !std::isfinite(lat_deg) || !std::isfinite(lon_deg)) return std::nullopt;
   const double rad = M_PI / 180.0;
-  return PlanPoint{(t.lat_deg - lat0_) * rad * kEarthRadiusM,
-                   (t.lon_deg - lon0_) * rad * kEarthRadiusM * std::cos(lat0_ * rad)};
+  return PlanPoint{(lat_deg - lat0_) * rad * kEarthRadiusM,
+                   (lon_deg - lon0_) * rad * kEarthRadiusM * std::cos(lat0_ * rad)};
 }
 
 std::optional<PlanPoint> TargetOnPlan(const PlanPoint& drone, double yaw_rad, double range_m,

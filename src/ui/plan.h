@@ -16,14 +16,18 @@ struct PlanPoint {
 };
 
 // Places telemetry on the plan: its local NED position when the source has
-// one, else its GPS fix relative to the first fix this frame saw
-// (equirectangular; good to centimetres over a mission's few hundred metres).
+// one, else its GPS fix relative to an origin (equirectangular; good to
+// centimetres over a mission's few hundred metres). The origin is the first
+// fix seen, or, once telemetry carries both, the GPS point of local (0, 0),
+// so GPS-only positions (an animal's) land in the same local frame.
 class PlanFrame {
  public:
   std::optional<PlanPoint> Locate(const Telemetry& t);
+  // A GPS position on the plan (nullopt before any origin is known).
+  std::optional<PlanPoint> LocateGps(double lat_deg, double lon_deg) const;
 
  private:
-  bool has_origin_ = false;
+  bool has_origin_ = false, local_origin_ = false;
   double lat0_ = 0, lon0_ = 0;
 };
 

@@ -130,6 +130,13 @@ void ValidateRecord(const Json& rec, const std::string& where) {
   want("pose", rec.contains("pose") && (at("pose").is_string() || at("pose").is_null()),
        "a pose name or null");
   want("files", rec.contains("files") && at("files").is_object(), "an object");
+  if (rec.contains("animal") && !rec["animal"].is_null()) {
+    const Json& a = rec["animal"];
+    want("animal",
+         a.is_object() && a.contains("lat_deg") && a["lat_deg"].is_number() &&
+             a.contains("lon_deg") && a["lon_deg"].is_number(),
+         "an object with numbers lat_deg and lon_deg, or null");
+  }
   want("telemetry",
        rec.contains("telemetry") && (at("telemetry").is_object() || at("telemetry").is_null()),
        "an object or null");
@@ -344,6 +351,11 @@ Json ReadMission(const Mission& m, const fs::path& page_dir, std::vector<Json>* 
     Json pin = PlanJson(*p);
     pin["index"] = index;
     pin["track"] = c.value("track_id", -1);
+    // The animal's estimated ground position, when the record has one.
+    const Json& a = c.contains("animal") ? c["animal"] : Json();
+    if (a.is_object() && a.contains("lat_deg") && a.contains("lon_deg")) {
+      if (auto ap = plan_frame.LocateGps(a["lat_deg"], a["lon_deg"])) pin["animal"] = PlanJson(*ap);
+    }
     pins.push_back(pin);
   }
   j["plan"] = Json{{"track", track}, {"pins", pins}, {"animals", Json::array()}, {"drone", Json()}};

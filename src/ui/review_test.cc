@@ -56,8 +56,14 @@ std::string MakeRun(const std::string& root, const std::string& name) {
   Telemetry t;
   t.has_local = true;
   t.north_m = 12, t.east_m = -4;
+  t.has_gps = true;
+  t.lat_deg = 1.0, t.lon_deg = 36.0;
   rec.telemetry = t;
-  w.Write(rec, cv::Mat(90, 160, CV_8UC3, cv::Scalar(30, 90, 150)));
+  const CaptureFiles files = w.Write(rec, cv::Mat(90, 160, CV_8UC3, cv::Scalar(30, 90, 150)));
+  // The animal's ground position as issue 13's records carry it: 20 m north.
+  Json j = Json::parse(ReadFile(files.json));
+  j["animal"] = {{"lat_deg", 1.0 + 20 / 6371008.8 * 180 / M_PI}, {"lon_deg", 36.0}};
+  WriteFileAtomic(files.json, j.dump());
   return dir;
 }
 
@@ -96,6 +102,8 @@ TEST(Review, ReadsTimelineEventsCapturesAndPlan) {
             "sim/captures/capture_000005_id3.jpg");
   EXPECT_EQ(m["plan"]["pins"][0]["n"], 12.0);
   EXPECT_EQ(m["plan"]["pins"][0]["e"], -4.0);
+  EXPECT_NEAR(m["plan"]["pins"][0]["animal"]["n"].get<double>(), 32.0, 1e-3);
+  EXPECT_NEAR(m["plan"]["pins"][0]["animal"]["e"].get<double>(), -4.0, 1e-3);
 }
 
 TEST(Review, PageIsOneFileWithItsDataSafelyEmbedded) {
