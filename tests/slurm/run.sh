@@ -308,8 +308,17 @@ for i in 1 2 3 4 5 6; do VIDS+=("$WORK/videos/v$i.mp4"); done
 "$DOAC" replay "${VIDS[@]}" --out "$WORK/ref" --detector "$DET" --pose "$POSE" --threads 1 \
   2>"$WORK/replay.log" || fail "doac replay: $(tail -3 "$WORK/replay.log")"
 "$DOAC" summarize "$WORK/ref" --csv "$WORK/ref.csv" >/dev/null
-cmp -s "$WORK/ref.csv" "$WORK/batch.csv" ||
-  fail "merged summary differs from one replay:$(diff "$WORK/ref.csv" "$WORK/batch.csv")"
+# Table 1's columns (video .. det_conf) must be identical. The decode counts
+# may differ: a batch task decodes the whole video for its trace, while a
+# replay of the video stops reading at the paper profile's capture.
+cut -d, -f1-6 "$WORK/ref.csv" >"$WORK/ref.t1"
+cut -d, -f1-6 "$WORK/batch.csv" >"$WORK/batch.t1"
+cmp -s "$WORK/ref.t1" "$WORK/batch.t1" ||
+  fail "merged summary differs from one replay:$(diff "$WORK/ref.t1" "$WORK/batch.t1")"
+# Where both know the decode counts, they agree.
+paste -d, "$WORK/ref.csv" "$WORK/batch.csv" | awk -F, 'NR > 1 && $7 != "" && $15 != "" &&
+  ($7 != $15 || $8 != $16) { bad = 1 } END { exit bad }' ||
+  fail "decode counts differ between batch and replay"
 
 no_latency() {  # events.csv without its latency_ms column
   awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "latency_ms") drop = i }
