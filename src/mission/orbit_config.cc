@@ -37,6 +37,9 @@ OrbitConfig OrbitConfigFromConfig(const Json& config) {
   num("search_max_alt_m", &c.search_max_alt_m);
   num("tilt_margin", &c.tilt_margin);
   num("motion_min_bl_s", &c.motion_min_bl_s);
+  num("edge_margin_frac", &c.edge_margin_frac);
+  num("frame_fill_max", &c.frame_fill_max);
+  num("orbit_fill", &c.orbit_fill);
   c.capture_on_timeout = GetBool(s, "capture_on_timeout", c.capture_on_timeout, w);
   c.max_captures = GetInt(s, "max_captures", c.max_captures, w);
   c.default_direction = GetInt(s, "default_direction", c.default_direction, w);
@@ -58,6 +61,13 @@ OrbitConfig OrbitConfigFromConfig(const Json& config) {
     throw Error(w + ".default_direction: must be 1 or -1");
   }
   if (c.max_captures < 0) throw Error(w + ".max_captures: must not be negative");
+  if (!(c.edge_margin_frac >= 0 && c.edge_margin_frac < 0.25)) {
+    throw Error(w + ".edge_margin_frac: must be in [0, 0.25)");
+  }
+  if (!(c.frame_fill_max > 0 && c.frame_fill_max <= 1)) {
+    throw Error(w + ".frame_fill_max: must be in (0, 1]");
+  }
+  if (!(c.orbit_fill > 0 && c.orbit_fill <= 1)) throw Error(w + ".orbit_fill: must be in (0, 1]");
   return c;
 }
 

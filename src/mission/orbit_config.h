@@ -44,6 +44,17 @@ struct OrbitConfig {
   double tilt_margin = 0.05;
   double motion_min_bl_s = 0.2;
   int default_direction = 1;  // +1: first orbit to the right, -1: left
+  // Framing. A box cut by the frame edge loses part of the animal (a
+  // giraffe's head above a pitched-down camera), so a capture needs the box
+  // this share of the frame's shorter side clear of every edge; a box near
+  // the top or bottom edge is brought back by climbing or descending
+  // (needs telemetry), and one filling more than frame_fill_max of the
+  // frame's width or height makes the drone back off.
+  double edge_margin_frac = 0.03;
+  double frame_fill_max = 0.85;
+  // Circle no closer than where the animal (species size) fills this share
+  // of the frame's height or width: tall animals are circled farther out.
+  double orbit_fill = 0.6;
 };
 OrbitConfig OrbitConfigFromConfig(const Json& config);
 

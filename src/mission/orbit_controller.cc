@@ -12,6 +12,7 @@ OrbitController::OrbitController(const Json& config)
     : cfg_(OrbitConfigFromConfig(config)),
       guard_cfg_(GuardConfigFromConfig(config)),
       scene_(config),
+      goals_(FlankBurstConfigFromConfig(config)),
       guard_(guard_cfg_),
       dir_(cfg_.default_direction) {}
 
@@ -60,7 +61,7 @@ void OrbitController::Orient(const Track& t, double range, double bearing, Contr
     out->note = "assessing pose";
     return;
   }
-  const SpeciesProfile& s = scene_.SpeciesOf(t);
+  const SpeciesProfile s = Aim(t);
   const Pose seen = f->best();
   OrbitPlan plan = PlanOrbit(seen, s.surfaces);
   if (plan.tie) {
@@ -68,13 +69,14 @@ void OrbitController::Orient(const Track& t, double range, double bearing, Contr
                               cfg_.motion_min_bl_s, dir_);
   }
   // Hold distance at the orbit radius (never inside the standoff).
-  const double radius = std::max(cfg_.orbit_radius_m, cfg_.standoff_m);
+  const double radius = OrbitRadius(t);
   float forward = 0;
   if (std::isfinite(range)) {
     forward = static_cast<float>(cfg_.range_gain * (range - radius));
     forward = StandoffLimited(forward, range);
   }
   out->cmd.forward = forward;
+  FrameVertically(scene_.ControlBox(t), range, out);
   if (plan.direction == 0) {
     // The best pose is wanted but not yet confident: watch, centred.
     out->cmd.yaw_rate = centre;
@@ -103,26 +105,111 @@ void OrbitController::Approach(const Track& t, double range, double bearing, Con
     const double v = cfg_.max_forward_mps * std::min(1.0, gap / cfg_.slow_zone);
     forward = static_cast<float>(std::max(v, cfg_.min_approach_mps));
   }
+  if (FillsFrame(b)) forward = -static_cast<float>(cfg_.max_backoff_mps);
   const float limited = StandoffLimited(forward, range);
   out->cmd.forward = limited;
   out->cmd.yaw_rate = static_cast<float>(cfg_.yaw_gain * bearing);
-  out->note = limited < forward ? "approach: at standoff" : "approach";
+  out->note = forward < 0         ? "approach: filling the frame"
+              : limited < forward ? "approach: at standoff"
+                                  : "approach";
   const auto& tel = scene_.frame().telemetry;
   if (cfg_.approach_alt_m > 0 && tel && gap > 0 && tel->alt_rel_m > cfg_.approach_alt_m) {
     out->cmd.vertical =  // +down
         static_cast<float>(cfg_.vertical_gain * (tel->alt_rel_m - cfg_.approach_alt_m));
   }
+  FrameVertically(b, range, out);
 }
 
-void OrbitController::CaptureAndRelease(const Track& t, const std::string& reason,
-                                        ControlOutput* out) {
+SpeciesProfile OrbitController::Aim(const Track& t) const {
+  const SpeciesProfile& s = scene_.SpeciesOf(t);
+  return s.WithGoals(goals_.Goals(t.id, s));
+}
+
+bool OrbitController::Framed(const Box& b) const {
+  const FrameInput& f = scene_.frame();
+  const double m = cfg_.edge_margin_frac * std::min(f.width, f.height);
+  return b.x1 >= m && b.y1 >= m && b.x2 <= f.width - m && b.y2 <= f.height - m;
+}
+
+bool OrbitController::FillsFrame(const Box& b) const {
+  const FrameInput& f = scene_.frame();
+  return b.w() > cfg_.frame_fill_max * f.width || b.h() > cfg_.frame_fill_max * f.height;
+}
+
+void OrbitController::FrameVertically(const Box& b, double range, ControlOutput* out) const {
+  const FrameInput& f = scene_.frame();
+  if (!f.telemetry || f.height <= 0) return;
+  // Twice the capture margin: correct before the edge is reached.
+  const double m = 2 * cfg_.edge_margin_frac * std::min(f.width, f.height);
+  if (b.y1 > m && b.y2 < f.height - m) return;
+  // The camera looks down at a fixed pitch: climbing moves the animal down
+  // the image, descending moves it up. Centre it (+down is descend).
+  const double below = (b.cy() - 0.5 * f.height) / scene_.focal_px();
+  const double r = std::isfinite(range) ? range : cfg_.orbit_radius_m;
+  out->cmd.vertical = static_cast<float>(cfg_.vertical_gain * r * below);
+}
+
+double OrbitController::OrbitRadius(const Track& t) const {
+  const SpeciesProfile& s = scene_.SpeciesOf(t);
+  const FrameInput& f = scene_.frame();
+  double fit = 0;
+  if (f.width > 0 && f.height > 0) {
+    fit = std::max(scene_.focal_px() * s.body_height_m / (cfg_.orbit_fill * f.height),
+                   scene_.focal_px() * s.body_length_m / (cfg_.orbit_fill * f.width));
+  }
+  return std::max({cfg_.orbit_radius_m, cfg_.standoff_m, fit});
+}
+
+void OrbitController::CaptureFlank(const Track& t, const std::string& reason, double time,
+                                   ControlOutput* out) {
   out->capture = scene_.MakeCapture(t, reason);
   out->state = MissionState::kCapture;
   out->cmd = Command();
   out->note = "capture: " + reason;
   ++captures_;
-  Release(true);
+  goals_.Captured(t.id, out->capture->pose, time);
+  if (reason == "timeout_best_effort") goals_.Finish(t.id);
+  if (!goals_.InBurst(t.id)) FlankDone(t, time);
   if (cfg_.max_captures > 0 && captures_ >= cfg_.max_captures) done_ = true;
+}
+
+void OrbitController::FlankDone(const Track& t, double time) {
+  if (goals_.Complete(t.id, scene_.SpeciesOf(t))) {
+    Release(true);
+    return;
+  }
+  // On around the same animal to the missing flank, with a fresh timeout.
+  target_start_t_ = time;
+  approaching_ = false;
+}
+
+void OrbitController::Pursue(const Track& tr, double t, ControlOutput* out) {
+  const SpeciesProfile aim = Aim(tr);
+  std::string reason = goals_.Ready(tr.id, t) ? scene_.CaptureReason(tr, aim) : "";
+  if (!reason.empty() && !Framed(tr.det.box)) reason.clear();
+  const PoseFusion* f = scene_.Fusion(tr.id);
+  const bool gate = f && SurfaceGate(*f, aim, scene_.pose_config(), approaching_);
+  if (!reason.empty()) {
+    CaptureFlank(tr, reason, t, out);
+  } else if (goals_.InBurst(tr.id)) {
+    // Between the frames of a burst: hold the view.
+    approaching_ = true;
+    Approach(tr, out->target_range_m, out->target_bearing_rad, out);
+  } else if (t - target_start_t_ > cfg_.target_timeout_s) {
+    if (gate && cfg_.capture_on_timeout && Framed(tr.det.box)) {
+      CaptureFlank(tr, "timeout_best_effort", t, out);
+    } else {
+      Release(true);
+      out->state = MissionState::kSearch;
+      out->note = "timeout: next animal";
+    }
+  } else if (gate) {
+    approaching_ = true;
+    Approach(tr, out->target_range_m, out->target_bearing_rad, out);
+  } else {
+    approaching_ = false;
+    Orient(tr, out->target_range_m, out->target_bearing_rad, out);
+  }
 }
 
 ControlOutput OrbitController::Step(const FrameInput& frame) {
@@ -165,27 +252,12 @@ ControlOutput OrbitController::Step(const FrameInput& frame) {
     out.cmd.yaw_rate = static_cast<float>(cfg_.yaw_gain * out.target_bearing_rad);
     out.note = "target lost: waiting";
   } else {
-    const std::string reason = scene_.CaptureReason(*tr);
-    const PoseFusion* f = scene_.Fusion(tr->id);
-    const bool gate =
-        f && SurfaceGate(*f, scene_.SpeciesOf(*tr), scene_.pose_config(), approaching_);
-    if (!reason.empty()) {
-      CaptureAndRelease(*tr, reason, &out);
-    } else if (t - target_start_t_ > cfg_.target_timeout_s) {
-      const std::string keep = gate && cfg_.capture_on_timeout ? "timeout_best_effort" : "";
-      if (!keep.empty()) {
-        CaptureAndRelease(*tr, keep, &out);
-      } else {
-        Release(true);
-        out.state = MissionState::kSearch;
-        out.note = "timeout: next animal";
-      }
-    } else if (gate) {
-      approaching_ = true;
-      Approach(*tr, out.target_range_m, out.target_bearing_rad, &out);
+    if (goals_.Update(tr->id, t)) FlankDone(*tr, t);  // a burst ran out of time
+    if (target_ < 0) {
+      out.state = MissionState::kSearch;
+      out.note = "flanks done: next animal";
     } else {
-      approaching_ = false;
-      Orient(*tr, out.target_range_m, out.target_bearing_rad, &out);
+      Pursue(*tr, t, &out);
     }
   }
   out.cmd = LimitCommand(out.cmd, cfg_);

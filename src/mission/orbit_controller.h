@@ -7,8 +7,13 @@
 //   it centred) at mission.orbit.orbit_radius_m, the way orbit_direction.h
 //   says; once confirmed, flies toward it, centring by yaw and slowing as the
 //   box nears the capture size, never closer than standoff_m.
-// - Captures when the surface is seen and the box meets mission.capture;
-//   then, or after target_timeout_s, marks the animal done and moves on.
+// - Captures when the surface is seen, the box meets mission.capture and is
+//   clear of the frame edges (climbing or descending to bring it back, and
+//   backing off when it fills the frame). Each individual has capture goals
+//   (flank_goals.h): after a burst of frames of its first flank the drone
+//   circles on around the same animal to the missing flank; when every
+//   flank is collected, or after target_timeout_s per flank, it marks the
+//   animal done and moves on.
 // - The disturbance guard suspends all of this while animals flee.
 // Commands are SI, body frame (core/types.h Command).
 #ifndef DOAC_MISSION_ORBIT_CONTROLLER_H_
@@ -16,6 +21,7 @@
 
 #include "mission/controller.h"
 #include "mission/disturbance_guard.h"
+#include "mission/flank_goals.h"
 #include "mission/orbit_config.h"
 #include "mission/tracked_scene.h"
 
@@ -31,6 +37,7 @@ class OrbitController : public Controller {
   int target_id() const { return target_; }
   int orbit_direction() const { return dir_; }
   int captures() const { return captures_; }
+  const FlankGoals& goals() const { return goals_; }
 
  private:
   void Search(ControlOutput* out) const;
@@ -41,11 +48,25 @@ class OrbitController : public Controller {
   float StandoffLimited(float forward, double range) const;
   void Orient(const Track& t, double range, double bearing, ControlOutput* out);
   void Approach(const Track& t, double range, double bearing, ControlOutput* out);
-  void CaptureAndRelease(const Track& t, const std::string& reason, ControlOutput* out);
+  // The target is seen this frame: capture, approach or orient.
+  void Pursue(const Track& t, double time, ControlOutput* out);
+  void CaptureFlank(const Track& t, const std::string& reason, double time, ControlOutput* out);
+  // A flank of the target was collected: the next one, or the next animal.
+  void FlankDone(const Track& t, double time);
+  // The target's species with its surfaces narrowed to its current goals.
+  SpeciesProfile Aim(const Track& t) const;
+  // True when `b` is clear of every frame edge by edge_margin_frac.
+  bool Framed(const Box& b) const;
+  // Near the top or bottom edge: climb or descend to centre the box.
+  void FrameVertically(const Box& b, double range, ControlOutput* out) const;
+  bool FillsFrame(const Box& b) const;
+  // Circling distance for `t`: orbit_radius_m, or farther for a tall animal.
+  double OrbitRadius(const Track& t) const;
 
   OrbitConfig cfg_;
   GuardConfig guard_cfg_;
   TrackedScene scene_;
+  FlankGoals goals_;
   DisturbanceGuard guard_;
   Command last_cmd_;
   int target_ = -1;

@@ -182,7 +182,10 @@ TEST_F(OrbitTest, SearchesWhenNothingIsTracked) {
 }
 
 TEST_F(OrbitTest, CapturesEachAnimalOnceThenMovesOn) {
-  Make("mission: {capture: {min_box_w_px: 200, min_box_h_px: 100}}");
+  // One picture of any surface per animal (no flanks, one-frame bursts).
+  Make(
+      "mission: {capture: {min_box_w_px: 200, min_box_h_px: 100}, orbit: {flank_frames: 1}}\n"
+      "species: {zebra: {flanks: []}}");
   const Detection a = Det(BoxAt(1000, 1000, 400, 250), Pose::kLeft);
   const Detection b = Det(BoxAt(2800, 1000, 300, 200), Pose::kRight);
   std::vector<int> captured;
@@ -200,6 +203,141 @@ TEST_F(OrbitTest, CapturesEachAnimalOnceThenMovesOn) {
   EXPECT_EQ(orbit()->captures(), 2);
   EXPECT_FALSE(c_->Done());
   EXPECT_EQ(Step({a, b}).state, MissionState::kSearch);  // everyone done
+}
+
+TEST_F(OrbitTest, BurstTakesSpacedFramesOfOneFlankThenGoesForTheOther) {
+  // 30 fps frames; bursts of 3 frames at least 0.2 s apart.
+  Make(
+      "mission: {capture: {min_box_w_px: 200, min_box_h_px: 100},"
+      " orbit: {flank_frames: 3, flank_frame_interval_s: 0.2, flank_burst_s: 10}}");
+  const Detection a = Det(BoxAt(1920, 1080, 400, 250), Pose::kLeft);
+  std::vector<double> times;
+  ControlOutput o;
+  for (int i = 0; i < 60; ++i) {
+    o = Step({a});
+    if (o.capture) {
+      times.push_back((idx_ - 1) / 30.0);
+      EXPECT_EQ(o.capture->pose, Pose::kLeft);
+    }
+  }
+  ASSERT_EQ(times.size(), 3u);
+  for (size_t i = 1; i < times.size(); ++i) EXPECT_GE(times[i] - times[i - 1], 0.2 - 1e-9);
+  // The left flank is collected; the right one is missing, so the drone
+  // stays on the same animal and circles (left to right: either way round).
+  const int id = orbit()->target_id();
+  EXPECT_GT(id, 0);
+  EXPECT_EQ(orbit()->goals().Collected(id), std::vector<Pose>{Pose::kLeft});
+  EXPECT_EQ(o.state, MissionState::kOrient);
+  EXPECT_NE(o.cmd.lateral, 0.f);
+  // Seeing the right flank now completes the animal.
+  const Detection right = Det(BoxAt(1920, 1080, 400, 250), Pose::kRight);
+  int more = 0;
+  for (int i = 0; i < 90; ++i) {
+    o = Step({right});
+    if (o.capture) {
+      ++more;
+      EXPECT_EQ(o.capture->track_id, id);
+      EXPECT_EQ(o.capture->pose, Pose::kRight);
+    }
+  }
+  EXPECT_EQ(more, 3);
+  EXPECT_EQ(orbit()->target_id(), -1);
+  EXPECT_EQ(o.state, MissionState::kSearch);
+}
+
+TEST_F(OrbitTest, BurstEndsOnTimeWithFewerFrames) {
+  Make(
+      "mission: {capture: {min_box_w_px: 200, min_box_h_px: 100},"
+      " orbit: {flank_frames: 5, flank_frame_interval_s: 0.1, flank_burst_s: 0.5}}\n"
+      "species: {zebra: {flanks: [left]}}");
+  const Detection a = Det(BoxAt(1920, 1080, 400, 250), Pose::kLeft);
+  const Detection turned = Det(BoxAt(1920, 1080, 400, 250), Pose::kFrontLeft);
+  int n = 0;
+  for (int i = 0; i < 90; ++i) {
+    // The left flank shows for only the first frames after the gate opens.
+    const ControlOutput o = Step({i < 12 ? a : turned});
+    if (o.capture) ++n;
+  }
+  EXPECT_GE(n, 1);
+  EXPECT_LT(n, 5);
+  EXPECT_EQ(orbit()->target_id(), -1);  // the only flank wanted is collected
+}
+
+TEST_F(OrbitTest, OneSideOnlyWantsThatSide) {
+  Make(
+      "mission: {capture: {min_box_w_px: 200, min_box_h_px: 100}, orbit: {flank_frames: 1}}\n"
+      "species: {zebra: {flanks: [right]}}");
+  // The left flank qualifies by size and pose but is not a goal.
+  for (int i = 0; i < 20; ++i) {
+    const ControlOutput o = Step({Det(BoxAt(1920, 1080, 400, 250), Pose::kLeft)});
+    EXPECT_FALSE(o.capture.has_value());
+  }
+  bool got = false;
+  for (int i = 0; i < 90 && !got; ++i) {
+    got = Step({Det(BoxAt(1920, 1080, 400, 250), Pose::kRight)}).capture.has_value();
+  }
+  EXPECT_TRUE(got);
+}
+
+TEST_F(OrbitTest, BoxCutByTheFrameEdgeIsNotCapturedAndClimbs) {
+  Make("mission: {capture: {min_box_w_px: 200, min_box_h_px: 200}}");
+  // A tall animal whose head touches the top edge of a pitched-down camera.
+  const Detection cut = Det(Box{1700, 0, 2100, 900}, Pose::kLeft);
+  ControlOutput o;
+  for (int i = 0; i < 20; ++i) {
+    FrameInput f = Frame(++idx_, {cut});
+    Telemetry tel;
+    tel.alt_rel_m = 15;
+    f.telemetry = tel;
+    o = c_->Step(f);
+    EXPECT_FALSE(o.capture.has_value());
+  }
+  EXPECT_LT(o.cmd.vertical, 0.f);  // -down: climb, so the animal moves down the image
+  // The same box clear of the edge is captured.
+  bool got = false;
+  for (int i = 0; i < 5 && !got; ++i) {
+    got = Step({Det(Box{1700, 300, 2100, 1200}, Pose::kLeft)}).capture.has_value();
+  }
+  EXPECT_TRUE(got);
+}
+
+TEST(OrbitClosedLoopTest, CollectsBothFlanksOfOneAnimal) {
+  MiniWorld w;
+  w.animal_heading = -M_PI / 2;  // left flank toward the drone at the start
+  auto c = MakeController("orbit", testing::WideLensConfig(ParseConfigText(
+                                       "mission: {orbit: {flank_frames: 2}}", "t")));
+  std::vector<CaptureDecision> caps;
+  std::vector<Pose> seen;
+  double min_range = 1e9;
+  const double dt = 0.1;
+  for (int i = 0; i * dt < 240; ++i) {
+    FrameInput f = Frame(i + 1, {}, 3840, 2160);
+    f.t = i * dt;
+    if (auto d = w.Detect()) f.detections.push_back(*d);
+    const ControlOutput o = c->Step(f);
+    if (o.capture) {
+      caps.push_back(*o.capture);
+      seen.push_back(w.Seen());
+    }
+    w.Fly(o.cmd, dt);
+    min_range = std::min(min_range, w.Range());
+  }
+  // The first flank in a burst of two, then the other one of the same
+  // individual. (Once done, the drone searches on and later finds the same
+  // animal again as a new track: the tracker cannot know it is the same.)
+  ASSERT_GE(caps.size(), 4u);
+  EXPECT_TRUE(IsLateral(seen[0]));
+  EXPECT_EQ(seen[1], seen[0]);
+  EXPECT_EQ(seen[2], MirrorPose(seen[0]));
+  EXPECT_EQ(seen[3], seen[2]);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(caps[i].track_id, caps[0].track_id);
+    EXPECT_EQ(caps[i].pose, seen[i]);
+  }
+  if (caps.size() > 4) {
+    EXPECT_NE(caps[4].track_id, caps[0].track_id);
+  }
+  EXPECT_GE(min_range, 7.0 * 0.95);
 }
 
 TEST_F(OrbitTest, LargestAnimalFirstAndMaxCapturesStops) {

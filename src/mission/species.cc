@@ -18,19 +18,18 @@ const std::vector<Pose> kLateral = {Pose::kLeft, Pose::kRight};
 std::map<std::string, SpeciesProfile> BuiltIns() {
   std::map<std::string, SpeciesProfile> m;
   // Stripes on the flanks; left and right differ, each side is its own ID.
-  m["zebra"] = {"zebra", 2.5, 1.4, kLateral, {"zebra"}};
+  m["zebra"] = {"zebra", 2.5, 1.4, kLateral, {"zebra"}, kLateral};
   // Coat patches on flank and neck; height to the head.
-  m["giraffe"] = {"giraffe", 3.5, 5.0, kLateral, {"giraffe"}};
+  m["giraffe"] = {"giraffe", 3.5, 5.0, kLateral, {"giraffe"}, kLateral};
   // Flank stripes (head and body about 2 m; boxes often include the tail).
-  m["tiger"] = {"tiger", 2.5, 1.0, kLateral, {"tiger"}};
+  m["tiger"] = {"tiger", 2.5, 1.0, kLateral, {"tiger"}, kLateral};
   // Ear outlines (notches, tears, veins) show from the front and the sides.
-  m["elephant"] = {"elephant",
-                   6.0,
-                   3.0,
-                   {Pose::kFront, Pose::kFrontLeft, Pose::kLeft, Pose::kRight, Pose::kFrontRight},
-                   {"elephant"}};
+  // One picture of any of them (no flanks to collect).
+  const std::vector<Pose> ears = {Pose::kFront, Pose::kFrontLeft, Pose::kLeft, Pose::kRight,
+                                  Pose::kFrontRight};
+  m["elephant"] = {"elephant", 6.0, 3.0, ears, {"elephant"}, {}};
   // Coat patches on the flanks.
-  m["wild_dog"] = {"wild_dog", 1.1, 0.7, kLateral, {"wild_dog", "wild dog", "painted"}};
+  m["wild_dog"] = {"wild_dog", 1.1, 0.7, kLateral, {"wild_dog", "wild dog", "painted"}, kLateral};
   return m;
 }
 
@@ -50,6 +49,12 @@ bool SpeciesProfile::Wants(Pose p) const {
   return std::find(surfaces.begin(), surfaces.end(), p) != surfaces.end();
 }
 
+SpeciesProfile SpeciesProfile::WithGoals(const std::vector<Pose>& goals) const {
+  SpeciesProfile p = *this;
+  if (!goals.empty()) p.surfaces = goals;
+  return p;
+}
+
 SpeciesTable SpeciesTable::FromConfig(const Json& config) {
   SpeciesTable t;
   t.by_name_ = BuiltIns();
@@ -67,6 +72,7 @@ SpeciesTable SpeciesTable::FromConfig(const Json& config) {
       p.name = name;
       p.surfaces = kLateral;
       p.class_names = {name};
+      p.flanks = kLateral;
     }
     p.body_length_m = GetNumber(v, "body_length_m", p.body_length_m, w);
     p.body_height_m = GetNumber(v, "body_height_m", p.body_height_m, w);
@@ -85,6 +91,26 @@ SpeciesTable SpeciesTable::FromConfig(const Json& config) {
     if (v.contains("class_names") && !v["class_names"].is_null()) {
       p.class_names = StringList(v["class_names"], w + ".class_names");
     }
+    if (v.contains("flanks") && !v["flanks"].is_null()) {
+      p.flanks.clear();
+      for (const std::string& n : StringList(v["flanks"], w + ".flanks")) {
+        const auto pose = ParsePose(n);
+        if (!pose) throw Error(w + ".flanks: unknown pose \"" + n + "\"");
+        if (std::find(p.flanks.begin(), p.flanks.end(), *pose) != p.flanks.end()) {
+          throw Error(w + ".flanks: \"" + n + "\" is listed twice");
+        }
+        p.flanks.push_back(*pose);
+      }
+    }
+    // Surfaces changed without flanks: keep only the flanks still wanted.
+    std::vector<Pose> kept;
+    for (Pose f : p.flanks) {
+      if (p.Wants(f)) kept.push_back(f);
+    }
+    if (kept.size() != p.flanks.size() && v.contains("flanks") && !v["flanks"].is_null()) {
+      throw Error(w + ".flanks: every flank must be one of the species' surfaces");
+    }
+    p.flanks = kept;
     t.by_name_[name] = p;
   }
   return t;

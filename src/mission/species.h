@@ -22,7 +22,15 @@ struct SpeciesProfile {
   // Detector class names meaning this species (case-insensitive; a class
   // name containing one of them matches, so "plains_zebra" finds zebra).
   std::vector<std::string> class_names;
+  // The views to collect of every individual, one capture goal each (config
+  // key "flanks"): [left, right] for the lateral species, so an individual
+  // is fully known with both flanks; one side is allowed. Empty: one
+  // capture of any surface (elephant). Each flank is one of `surfaces`.
+  std::vector<Pose> flanks;
   bool Wants(Pose p) const;
+  // This profile with `surfaces` narrowed to `goals` (the flanks still
+  // missing of one individual); `goals` empty keeps every surface.
+  SpeciesProfile WithGoals(const std::vector<Pose>& goals) const;
 };
 
 class SpeciesTable {

@@ -100,9 +100,12 @@ std::vector<double> TrackedScene::GroupSpeeds(int min_hits) const {
 }
 
 std::string TrackedScene::CaptureReason(const Track& t) const {
+  return CaptureReason(t, SpeciesOf(t));
+}
+
+std::string TrackedScene::CaptureReason(const Track& t, const SpeciesProfile& s) const {
   if (!t.confirmed() || !t.updated() || IsDone(t.id)) return "";
   const PoseFusion* f = Fusion(t.id);
-  const SpeciesProfile& s = SpeciesOf(t);
   if (!f || !SurfaceGate(*f, s, pose_cfg_, false)) return "";
   if (pose_cfg_.raw_must_agree && t.det.pose && !s.Wants(ArgMax(*t.det.pose))) return "";
   return criteria_.Reason(t.det.box, frame_.width, frame_.height);

@@ -53,6 +53,9 @@ class TrackedScene {
   // frame, surface gate passed, this frame's own pose wanted (when
   // mission.pose.raw_must_agree), and the box meets mission.capture.
   std::string CaptureReason(const Track& t) const;
+  // The same with `aim` in place of the track's species profile (the
+  // orbit profile narrows its surfaces to the flanks still missing).
+  std::string CaptureReason(const Track& t, const SpeciesProfile& aim) const;
   CaptureDecision MakeCapture(const Track& t, const std::string& reason) const;
   // The largest not-done track that qualifies, with its reason.
   const Track* BestQualifying(std::string* reason) const;
