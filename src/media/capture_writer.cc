@@ -261,7 +261,23 @@ Json CaptureWriter::RecordJson(const CaptureRecord& r, const CaptureFiles& files
   j["telemetry"] = r.telemetry ? TelemetryJson(*r.telemetry) : Json();
   j["config_digest"] = r.config_digest;
   j["files"] = {{"frame", name(files.frame_jpg)}, {"crop", name(files.crop_jpg)}};
+  j["mission_id"] = r.mission_id;
+  j["individual"] = r.IndividualKey();
+  j["flank"] = r.flank ? Json(PoseName(*r.flank)) : Json();
+  j["quality"] = r.quality ? QualityJson(*r.quality) : Json();
+  j["animal"] = r.animal ? Json{{"lat_deg", r.animal->lat_deg},
+                                {"lon_deg", r.animal->lon_deg},
+                                {"uncertainty_m", r.animal->uncertainty_m},
+                                {"range_m", r.animal->range_m}}
+                         : Json();
+  j["time_utc"] = r.time_utc;
+  j["detector"] = r.detector;
   return j;
+}
+
+std::string CaptureRecord::IndividualKey() const {
+  if (mission_id.empty() || track_id < 0) return "";
+  return mission_id + "/" + std::to_string(track_id);
 }
 
 void CaptureWriter::WriteNow(const Job& job) {

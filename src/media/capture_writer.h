@@ -4,7 +4,9 @@
 //   <stem>.jpg       the full frame, with GPS / altitude / time in its EXIF
 //   <stem>_crop.jpg  the animal's box (clipped to the frame)
 //   <stem>.json      the record: frame, time, box, pose, probabilities,
-//                    confidence, reason, track id, telemetry, config digest
+//                    confidence, reason, track id, telemetry, config digest;
+//                    for re-identification the mission id and individual
+//                    key, flank, quality score and the animal's position
 //
 // where <stem> is "capture_<frame, 6 digits>" plus "_id<track>" when the
 // target has a track id. Each file is written atomically (temp + rename), the
@@ -24,8 +26,16 @@
 
 #include "core/config.h"
 #include "core/types.h"
+#include "media/capture_quality.h"
 
 namespace doac {
+
+// Where the photographed animal stood (mission/ground_position.h).
+struct AnimalFix {
+  double lat_deg = 0, lon_deg = 0;
+  double uncertainty_m = 0;  // one-sigma radius
+  double range_m = 0;        // horizontal drone-to-animal distance
+};
 
 // What one capture is about. The mission's CaptureDecision plus context.
 struct CaptureRecord {
@@ -44,6 +54,16 @@ struct CaptureRecord {
   int frame_width = 0, frame_height = 0;
   std::optional<Telemetry> telemetry;
   std::string config_digest;  // ConfigDigest(config)
+  // For re-identification (issue 13); empty / absent when the front end
+  // does not know them.
+  std::string mission_id;               // the mission; individual key = mission_id + "/" + track_id
+  std::optional<Pose> flank;            // the capture goal this frame is for
+  std::optional<QualityScore> quality;  // media/capture_quality.h
+  std::optional<AnimalFix> animal;      // the animal's ground position
+  std::string time_utc;                 // exposure time, ISO-8601 UTC
+  std::string detector;                 // detector name and version
+  // "<mission_id>/<track_id>", or "" without a mission id or track.
+  std::string IndividualKey() const;
 };
 
 // The files of one capture (image paths empty when no frame was given).

@@ -188,3 +188,37 @@ TEST(Exif, ReadExifOfNonImageIsAnError) {
 
 }  // namespace
 }  // namespace doac
+
+namespace doac {
+namespace {
+
+TEST(CaptureWriter, RecordCarriesReidentificationFields) {
+  CaptureRecord r;
+  r.frame_idx = 7;
+  r.track_id = 3;
+  r.mission_id = "sim-seed9100";
+  r.flank = Pose::kRight;
+  QualityScore q;
+  q.score = 0.42;
+  r.quality = q;
+  r.animal = AnimalFix{0.29, 36.9, 2.5, 18};
+  r.time_utc = "2026-12-16T15:00:00Z";
+  r.detector = "yolo11m 1.0";
+  const Json j = CaptureWriter::RecordJson(r, {});
+  EXPECT_EQ(j["individual"], "sim-seed9100/3");
+  EXPECT_EQ(j["mission_id"], "sim-seed9100");
+  EXPECT_EQ(j["flank"], "right");
+  EXPECT_DOUBLE_EQ(j["quality"]["score"].get<double>(), 0.42);
+  EXPECT_DOUBLE_EQ(j["animal"]["uncertainty_m"].get<double>(), 2.5);
+  EXPECT_EQ(j["time_utc"], "2026-12-16T15:00:00Z");
+  EXPECT_EQ(j["detector"], "yolo11m 1.0");
+  // Unknown: null or empty, never made up.
+  const Json e = CaptureWriter::RecordJson(CaptureRecord(), {});
+  EXPECT_EQ(e["individual"], "");
+  EXPECT_TRUE(e["flank"].is_null());
+  EXPECT_TRUE(e["quality"].is_null());
+  EXPECT_TRUE(e["animal"].is_null());
+}
+
+}  // namespace
+}  // namespace doac
