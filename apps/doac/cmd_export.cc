@@ -1,0 +1,63 @@
+// `doac export RUN... --to FORMAT --out DIR`: the captures of replay, sim
+// and fly runs as Wildbook submission rows, a Wildbook Bulk Import
+// spreadsheet, COCO or an LCA table (docs/export.md).
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "apps/doac/command.h"
+#include "core/config.h"
+#include "export/export.h"
+
+namespace doac::app {
+namespace {
+
+struct Args {
+  std::vector<std::string> runs;
+  std::string to, out, config, location_id, species;
+  std::vector<std::string> sets;
+  int best = 0;
+};
+
+void Setup(CLI::App& app) {
+  auto a = std::make_shared<Args>();
+  auto* sub = app.add_subcommand(
+      "export", "Export the captures of runs for re-identification (Wildbook, COCO, LCA)");
+  sub->add_option("RUN", a->runs, "run folders (replay, sim, fly --out) or capture records")
+      ->required();
+  sub->add_option("--to", a->to, "wildbook, wildbook-xlsx, coco or lca")->required();
+  sub->add_option("--out", a->out, "output folder (created; must not hold anything)")->required();
+  sub->add_option("--location-id", a->location_id, "Encounter.locationID (export.location_id)");
+  sub->add_option("--species", a->species,
+                  "an export.species entry for every capture (else by detector class)");
+  sub->add_option("--best", a->best,
+                  "frames kept per individual and flank (export.frames_per_flank)");
+  sub->add_option("--config", a->config, "configuration file (YAML or JSON)");
+  sub->add_option("--set", a->sets, "override a setting, e.g. --set export.location_id=Mpala");
+  sub->callback([a] {
+    const ExportFormat format = ParseExportFormat(a->to);
+    Json cfg = a->config.empty() ? Json::object() : LoadConfigFile(a->config);
+    for (const std::string& s : a->sets) ApplyOverride(&cfg, s);
+    if (!a->location_id.empty()) cfg["export"]["location_id"] = a->location_id;
+    if (!a->species.empty()) cfg["export"]["species_override"] = a->species;
+    if (a->best != 0) cfg["export"]["frames_per_flank"] = a->best;
+    const ExportConfig ec = ExportConfigFromConfig(cfg);
+    const ExportSummary s = Export(a->runs, format, ec, a->out);
+    std::printf("export: %d captures read, %d exported (best %d per individual and flank)",
+                s.captures_read, s.captures_exported, ec.frames_per_flank);
+    if (s.encounters > 0) std::printf(", %d encounters", s.encounters);
+    std::printf("\n");
+    if (s.skipped_without_image > 0) {
+      std::printf("export: %d captures have no image (record only) and were left out\n",
+                  s.skipped_without_image);
+    }
+    for (const std::string& f : s.files) std::printf("  %s/%s\n", a->out.c_str(), f.c_str());
+  });
+}
+
+}  // namespace
+
+DOAC_COMMAND(export, Setup);
+
+}  // namespace doac::app
