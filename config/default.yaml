@@ -89,6 +89,24 @@ mission:
     tilt_margin: 0.05       # front/back: neighbour-pose probability margin that picks the side
     motion_min_bl_s: 0.2    # front/back: else orbit the way the animal walks, if this fast
     default_direction: 1    # front/back with no clue: +1 orbit right first, -1 left
+    # Framing: a box cut by the frame edge is never captured.
+    edge_margin_frac: 0.03  # a capture needs the box this share of the shorter frame side clear of every edge
+    frame_fill_max: 0.85    # back off when the box fills more of the frame's width or height
+    orbit_fill: 0.6         # circle no closer than where the animal fills this share of the frame
+    # Capture goals per individual (species.<name>.flanks): a burst of frames per flank.
+    flank_frames: 5         # candidate frames per flank (exports keep the best export.frames_per_flank)
+    flank_frame_interval_s: 0.4  # between two frames of one burst
+    flank_burst_s: 4.0      # a burst ends this long after its first frame
+
+  # Where the animal stood (ground position from the box, camera and telemetry):
+  # one-sigma errors behind the uncertainty radius.
+  position:
+    gps_sigma_m: 2.0        # the drone's horizontal position
+    altitude_sigma_m: 1.0   # height above the animal's ground
+    pitch_sigma_deg: 1.0    # gimbal pitch
+    heading_sigma_deg: 3.0  # compass heading
+    box_bottom_sigma_frac: 0.03  # box bottom, as a share of the box height
+    min_depression_deg: 3   # flatter rays give no position
 
   # Disturbance guard (orbit).
   guard:
@@ -119,26 +137,56 @@ species:
     body_height_m: 1.4
     surfaces: [left, right]       # flank stripes
     class_names: [zebra]          # detector class names containing this mean zebra
+    flanks: [left, right]         # capture goals per individual (one side allowed: [right])
   giraffe:
     body_length_m: 3.5
     body_height_m: 5.0
     surfaces: [left, right]       # coat patches on flank and neck
     class_names: [giraffe]
+    flanks: [left, right]
   tiger:
     body_length_m: 2.5
     body_height_m: 1.0
     surfaces: [left, right]       # flank stripes
     class_names: [tiger]
+    flanks: [left, right]
   elephant:
     body_length_m: 6.0
     body_height_m: 3.0
     surfaces: [front, front-left, left, right, front-right]  # ear outlines
     class_names: [elephant]
+    flanks: []                    # one picture of any surface
   wild_dog:
     body_length_m: 1.1
     body_height_m: 0.7
     surfaces: [left, right]       # coat patches
     class_names: [wild_dog, wild dog, painted]
+    flanks: [left, right]
+
+# Quality score of a capture (docs/export.md): ranks the frames of one
+# individual and flank. score = size * sharpness * pose * edge * overlap.
+capture_quality:
+  full_size_px: 500         # a box this big (shorter side) scores 1 on size
+  sharpness_half: 100       # Laplacian variance (crop scaled to 256 px) scoring 0.5
+  edge_penalty: 0.5         # factor for a box touching the frame edge
+  edge_margin_px: 2         # "touching": within this of the edge
+
+# `doac export` (docs/export.md). Flags --location-id, --species, --best win.
+export:
+  location_id: ""           # Encounter.locationID
+  frames_per_flank: 3       # best K frames per individual and flank, by quality score
+  bbox_source: doac         # Encounter.mediaAssetN.bboxSource when a record names no detector
+  species_override: ""      # an entry of export.species for every capture; "" = by detector class
+  # Detector class name (lower case, '_' for ' ' and '-') -> Wildbook's names.
+  species:
+    zebra:               {genus: Equus, specific_epithet: quagga, animal_type: zebra_plains}
+    plains_zebra:        {genus: Equus, specific_epithet: quagga, animal_type: zebra_plains}
+    grevys_zebra:        {genus: Equus, specific_epithet: grevyi, animal_type: zebra_grevys}
+    giraffe:             {genus: Giraffa, specific_epithet: reticulata, animal_type: giraffe_reticulated}
+    reticulated_giraffe: {genus: Giraffa, specific_epithet: reticulata, animal_type: giraffe_reticulated}
+    masai_giraffe:       {genus: Giraffa, specific_epithet: tippelskirchi, animal_type: giraffe_masai}
+    wild_dog:            {genus: Lycaon, specific_epithet: pictus, animal_type: wild_dog}
+    onager:              {genus: Equus, specific_epithet: hemionus, animal_type: onager}
 
 # Flight limits, enforced on every command to every vehicle (docs/flight.md).
 safety:

@@ -425,5 +425,25 @@ TEST(Export, BadInputIsOneClearErrorAndNoOutput) {
   EXPECT_EQ(k.species_table.at("kudu").genus, "Tragelaphus");
 }
 
+TEST(Export, DefaultYamlMatchesBuiltInDefaults) {
+  const Json y = LoadConfigFile(std::string(DOAC_SOURCE_DIR) + "/config/default.yaml");
+  const ExportConfig a = ExportConfigFromConfig(y), b = Cfg();
+  EXPECT_EQ(a.location_id, b.location_id);
+  EXPECT_EQ(a.frames_per_flank, b.frames_per_flank);
+  EXPECT_EQ(a.bbox_source, b.bbox_source);
+  EXPECT_EQ(a.species, b.species);
+  ASSERT_EQ(a.species_table.size(), b.species_table.size());
+  for (const auto& [k, v] : b.species_table) {
+    EXPECT_EQ(a.species_table.at(k).genus, v.genus) << k;
+    EXPECT_EQ(a.species_table.at(k).specific_epithet, v.specific_epithet) << k;
+    EXPECT_EQ(a.species_table.at(k).animal_type, v.animal_type) << k;
+  }
+  const QualityConfig q = QualityConfigFromConfig(y), r = QualityConfigFromConfig(Json::object());
+  EXPECT_EQ(q.full_size_px, r.full_size_px);
+  EXPECT_EQ(q.sharpness_half, r.sharpness_half);
+  EXPECT_EQ(q.edge_penalty, r.edge_penalty);
+  EXPECT_EQ(q.edge_margin_px, r.edge_margin_px);
+}
+
 }  // namespace
 }  // namespace doac
