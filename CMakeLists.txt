@@ -91,12 +91,16 @@ foreach(t doac_perception_test doac_train_test)
   endif()
 endforeach()
 
+# Video archives on a cluster: `doac batch` (docs/batch.md).
+doac_library(doac_batch src/batch doac_eval doac_perception doac_media doac_core)
+
 # The one CLI: every apps/doac/*.cc registers its own subcommand.
 file(GLOB DOAC_APP_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/doac/*.cc)
 add_executable(doac ${DOAC_APP_SRCS})
 target_link_libraries(doac PRIVATE doac_export doac_eval doac_train doac_vehicle doac_perception
                       doac_media doac_sim doac_mission doac_mavlink doac_core
                       CLI11::CLI11 ${TORCH_LIBRARIES})
+target_link_libraries(doac PRIVATE doac_batch)
 
 # MAVLink interoperability with node-mavlink (npm, pinned); skipped (77) without node/npm.
 if(DOAC_BUILD_TESTS)
@@ -104,6 +108,11 @@ if(DOAC_BUILD_TESTS)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/mavlink_interop/run.sh $<TARGET_FILE:doac>
                    ${CMAKE_CURRENT_BINARY_DIR}/mavlink_interop)
   set_tests_properties(mavlink_interop PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # `doac batch` on a real one-node Slurm it starts itself (never skipped).
+  add_test(NAME slurm_batch
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/slurm/run.sh $<TARGET_FILE:doac>
+                   ${CMAKE_CURRENT_BINARY_DIR}/slurm_batch)
+  set_tests_properties(slurm_batch PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
 endif()
 
 if(DOAC_BUILD_BENCH)
