@@ -81,8 +81,6 @@ target_link_libraries(doac_train PRIVATE ${TORCH_LIBRARIES})
 target_precompile_headers(doac_train REUSE_FROM doac_perception)
 doac_library(doac_eval src/eval doac_vehicle doac_sim doac_mission doac_media doac_perception
              doac_core)
-pkg_check_modules(XLSXWRITER REQUIRED IMPORTED_TARGET xlsxwriter)
-doac_library(doac_export src/export doac_media doac_core PkgConfig::XLSXWRITER)
 
 # Tests in perception/train build TorchScript fixtures, so they see torch too.
 foreach(t doac_perception_test doac_train_test)
@@ -94,13 +92,18 @@ endforeach()
 # Video archives on a cluster: `doac batch` (docs/batch.md).
 doac_library(doac_batch src/batch doac_eval doac_perception doac_media doac_core)
 
+# Exports for re-identification: `doac export` (docs/export.md).
+pkg_check_modules(XLSXWRITER REQUIRED IMPORTED_TARGET xlsxwriter)
+doac_library(doac_export src/export doac_media doac_core PkgConfig::XLSXWRITER)
+
 # The one CLI: every apps/doac/*.cc registers its own subcommand.
 file(GLOB DOAC_APP_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/doac/*.cc)
 add_executable(doac ${DOAC_APP_SRCS})
-target_link_libraries(doac PRIVATE doac_export doac_eval doac_train doac_vehicle doac_perception
+target_link_libraries(doac PRIVATE doac_eval doac_train doac_vehicle doac_perception
                       doac_media doac_sim doac_mission doac_mavlink doac_core
                       CLI11::CLI11 ${TORCH_LIBRARIES})
 target_link_libraries(doac PRIVATE doac_batch)
+target_link_libraries(doac PRIVATE doac_export)
 
 # MAVLink interoperability with node-mavlink (npm, pinned); skipped (77) without node/npm.
 if(DOAC_BUILD_TESTS)
