@@ -156,7 +156,11 @@ ExportCapture ReadRecord(const fs::path& path) {
     }
   }
   c.stem = path.stem().string();
-  c.key = (r.mission_id.empty() ? r.source : r.mission_id) + "/" + c.stem;
+  // Records from before mission ids: the source, profile and configuration
+  // tell runs apart (the same video replayed twice alike is the same run).
+  const std::string run =
+      r.mission_id.empty() ? r.source + "|" + r.profile + "|" + r.config_digest : r.mission_id;
+  c.key = run + "/" + c.stem;
   c.individual = r.IndividualKey().empty() ? c.key : r.IndividualKey();
   c.flank = r.flank ? *r.flank : r.pose.value_or(Pose::kFront);
   c.score = r.quality ? r.quality->score : -1;
