@@ -13,6 +13,16 @@
 namespace doac {
 namespace {
 
+// The q-quantile (0..1) of `v` by linear interpolation; -1 when empty.
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return -1;
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const size_t i = static_cast<size_t>(pos);
+  const double f = pos - i;
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
 std::string Num(double v, int prec) {
   if (v < 0) return "-";
   char buf[64];
@@ -43,6 +53,16 @@ const std::vector<Column>& Columns() {
       {"geofence_viol",
        [](const SimAggregate& a) { return std::to_string(a.geofence_violations); }},
       {"flown_m/ep", [](const SimAggregate& a) { return Num(a.mean_distance_flown_m, 0); }},
+      {"both_flanks/min",
+       [](const SimAggregate& a) { return Num(a.both_flanks_usable_per_min, 3); }},
+      {"left/right",
+       [](const SimAggregate& a) {
+         return std::to_string(a.usable_left) + "/" + std::to_string(a.usable_right);
+       }},
+      {"pos_err_m p50/p90",
+       [](const SimAggregate& a) {
+         return Num(a.position_error_median_m, 1) + "/" + Num(a.position_error_p90_m, 1);
+       }},
   };
   return cols;
 }
@@ -55,7 +75,7 @@ SimAggregate Aggregate(const std::vector<SimEpisodeMetrics>& eps) {
   a.policy = eps.front().policy;
   a.episodes = static_cast<int>(eps.size());
   a.min_distance_m = 1e9;
-  std::vector<double> firsts;
+  std::vector<double> firsts, errors;
   double flown = 0, mind = 0;
   for (const SimEpisodeMetrics& e : eps) {
     a.sim_seconds += e.sim_seconds;
@@ -70,11 +90,19 @@ SimAggregate Aggregate(const std::vector<SimEpisodeMetrics>& eps) {
     a.standoff_violations += e.standoff_violations;
     a.geofence_violations += e.geofence_violations;
     flown += e.distance_flown_m;
+    a.usable_left += e.usable_left;
+    a.usable_right += e.usable_right;
+    a.both_flanks_usable += e.both_flanks_usable;
+    errors.insert(errors.end(), e.position_errors_m.begin(), e.position_errors_m.end());
   }
+  a.positions = static_cast<int>(errors.size());
+  a.position_error_median_m = Quantile(errors, 0.5);
+  a.position_error_p90_m = Quantile(errors, 0.9);
   const double minutes = a.sim_seconds / 60.0;
   if (minutes > 0) {
     a.usable_captures_per_min = a.usable_captures / minutes;
     a.distinct_usable_per_min = a.distinct_usable / minutes;
+    a.both_flanks_usable_per_min = a.both_flanks_usable / minutes;
   }
   if (a.captures > 0) a.capture_precision = static_cast<double>(a.usable_captures) / a.captures;
   a.episodes_with_usable = static_cast<int>(firsts.size());
@@ -138,6 +166,13 @@ Json AggregateJson(const SimAggregate& a) {
   j["episodes_with_usable"] = a.episodes_with_usable;
   j["mean_distance_flown_m"] = a.mean_distance_flown_m;
   j["realtime_factor_per_core"] = a.speedup();
+  j["both_flanks_usable_per_min"] = a.both_flanks_usable_per_min;
+  j["both_flanks_usable"] = a.both_flanks_usable;
+  j["usable_left"] = a.usable_left;
+  j["usable_right"] = a.usable_right;
+  j["positions"] = a.positions;
+  j["position_error_median_m"] = opt(a.position_error_median_m);
+  j["position_error_p90_m"] = opt(a.position_error_p90_m);
   return j;
 }
 

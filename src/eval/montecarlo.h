@@ -31,6 +31,13 @@ struct SimAggregate {
   int flight_responses = 0;
   int standoff_violations = 0, geofence_violations = 0;
   double mean_distance_flown_m = 0;
+  // Re-identification: individuals with a usable left / right flank, with
+  // both (per flight minute too), and the animal-position error over every
+  // capture with a position (median, 90th percentile; -1 without one).
+  int usable_left = 0, usable_right = 0, both_flanks_usable = 0;
+  double both_flanks_usable_per_min = 0;
+  int positions = 0;
+  double position_error_median_m = -1, position_error_p90_m = -1;
   double speedup() const { return cpu_seconds > 0 ? sim_seconds / cpu_seconds : 0; }
 };
 
@@ -44,7 +51,9 @@ std::vector<SimEpisodeMetrics> RunMonteCarlo(const Json& config, const std::stri
 // The --json object: usable_captures_per_min, distinct_usable_per_min,
 // capture_precision, time_to_first_usable_s, min_distance_m,
 // flight_responses, standoff_violations, geofence_violations, sim_seconds,
-// wall_seconds (null where undefined), plus a few extras.
+// wall_seconds, both_flanks_usable_per_min, usable_left, usable_right,
+// both_flanks_usable, position_error_median_m, position_error_p90_m (null
+// where undefined), plus a few extras.
 Json AggregateJson(const SimAggregate& a);
 
 // A fixed-width text table, one row per policy (what --compare prints).

@@ -127,6 +127,9 @@ ReplayResult ReplayOne(const std::string& source, const std::string& name,
   lo.capture.source = source;
   lo.capture.class_names = names;
   lo.capture.config_digest = ConfigDigest(cfg);
+  lo.capture.reid = ReidContextFromConfig(
+      cfg, "",
+      IsTraceSource(source) ? "" : fs::path(opts.perception.detector_path).filename().string());
   lo.log = opts.log;
   const MissionResult m = RunMission(feed.get(), lo);
 

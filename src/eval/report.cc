@@ -26,7 +26,10 @@ const char* kGlossary =
     "precision: usable / all captures; first_usable_s: median time to the first usable capture; "
     "min_dist_m: closest horizontal approach to any animal; flights: flight responses caused; "
     "standoff_viol / geofence_viol: entries closer than safety.min_standoff_m / beyond "
-    "safety.geofence_radius_m (ground truth).\n";
+    "safety.geofence_radius_m (ground truth); both_flanks/min: individuals with a usable capture "
+    "of both flanks per flight minute; left/right: individuals with a usable left / right flank; "
+    "pos_err_m p50/p90: distance from each capture's animal position (ray through the box's "
+    "bottom centre to the ground) to where the animal stood, median / 90th percentile.\n";
 
 }  // namespace
 

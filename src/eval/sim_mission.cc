@@ -76,6 +76,8 @@ SimEpisodeResult FlySimEpisode(const SimEpisodeSpec& spec, SimPlant* plant,
   lo.out_dir = spec.out_dir;
   lo.capture.source = source;
   lo.capture.config_digest = ConfigDigest(cfg);
+  lo.capture.reid = ReidContextFromConfig(cfg, "", "doac-sim-perception");
+  lo.capture.reid.wall_clock = true;
   TruthConfig tc;
   tc.usable = sim::UsableFromConfig(cfg);
   tc.min_standoff_m = lo.command_path.safety.min_standoff_m;
@@ -99,6 +101,10 @@ SimEpisodeResult FlySimEpisode(const SimEpisodeSpec& spec, SimPlant* plant,
   m.min_distance_m = t.min_distance_m;
   m.standoff_violations = t.standoff_violations;
   m.geofence_violations = t.geofence_violations;
+  m.usable_left = t.usable_left;
+  m.usable_right = t.usable_right;
+  m.both_flanks_usable = t.both_flanks_usable;
+  m.position_errors_m = t.position_errors_m;
   m.flight_responses = plant->world().flight_responses();
   m.distance_flown_m = plant->world().drone().distance_flown_m;
   m.safety_frames = mr.limited_ticks;

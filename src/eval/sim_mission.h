@@ -56,6 +56,10 @@ struct SimEpisodeMetrics {
   int64_t safety_frames = 0;  // frames where the limiter changed the command
   double wall_seconds = 0;
   double cpu_seconds = 0;  // this thread's CPU time (immune to a busy machine)
+  // Re-identification (issue 13): individuals with a usable left / right
+  // flank / both, and the animal-position error of every capture (m).
+  int usable_left = 0, usable_right = 0, both_flanks_usable = 0;
+  std::vector<double> position_errors_m;
 };
 
 struct SimEpisodeResult {

@@ -3,7 +3,7 @@
 namespace doac {
 
 CaptureRecord BuildCaptureRecord(const CaptureDecision& d, const FrameInput& shot,
-                                 const CaptureContext& ctx) {
+                                 const CaptureContext& ctx, const cv::Mat& image) {
   CaptureRecord rec;
   rec.source = ctx.source;
   rec.profile = ctx.profile;
@@ -23,6 +23,7 @@ CaptureRecord BuildCaptureRecord(const CaptureDecision& d, const FrameInput& sho
   rec.frame_height = shot.height;
   rec.telemetry = shot.telemetry;
   rec.config_digest = ctx.config_digest;
+  FillReidFields(ctx.reid, d, shot, image, ctx.reid.wall_clock ? UtcNowIso() : "", &rec);
   return rec;
 }
 

@@ -10,12 +10,14 @@
 #ifndef DOAC_RUN_CAPTURE_RECORD_H_
 #define DOAC_RUN_CAPTURE_RECORD_H_
 
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
 #include "core/types.h"
 #include "media/capture_writer.h"
 #include "mission/controller.h"
+#include "run/reid_fields.h"
 
 namespace doac {
 
@@ -25,12 +27,15 @@ struct CaptureContext {
   std::string profile;                   // the controller's Name()
   std::vector<std::string> class_names;  // detector class names by id (may be empty)
   std::string config_digest;             // ConfigDigest of the mission's configuration
+  ReidContext reid;                      // re-identification fields (run/reid_fields.h)
 };
 
 // The record of `decision` taken from `shot`, the frame decision.frame_idx
-// names, with that frame's index, time, size and telemetry at exposure.
+// names, with that frame's index, time, size and telemetry at exposure, and
+// its re-identification fields (FillReidFields; `image` is that frame's
+// pixels for the quality score, empty when not at hand).
 CaptureRecord BuildCaptureRecord(const CaptureDecision& decision, const FrameInput& shot,
-                                 const CaptureContext& ctx);
+                                 const CaptureContext& ctx, const cv::Mat& image = cv::Mat());
 
 }  // namespace doac
 

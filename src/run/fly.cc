@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -12,6 +13,7 @@
 #include "mission/controller.h"
 #include "run/live_source.h"
 #include "run/mission_loop.h"
+#include "run/reid_fields.h"
 #include "simlink/sim_vehicle.h"
 
 namespace doac {
@@ -152,6 +154,10 @@ FlySummary RunFly(const FlyOptions& opts) {
   lo.async_captures = true;
   lo.capture.source = opts.video;
   lo.capture.config_digest = ConfigDigest(opts.config);
+  lo.capture.reid = ReidContextFromConfig(
+      opts.config, "fly:" + UtcNowIso(),
+      std::filesystem::path(opts.perception.detector_path).filename().string());
+  lo.capture.reid.wall_clock = true;
   lo.max_seconds = opts.max_seconds;
   lo.stop = opts.stop;
   lo.abort = opts.abort;

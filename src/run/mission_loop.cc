@@ -67,6 +67,12 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
   CaptureContext ctx = opts.capture;
   ctx.profile = ctl->Name();
   if (ctx.class_names.empty()) ctx.class_names = source->ClassNames();
+  // One mission id per run; a restarted controller counts its tracks anew.
+  if (ctx.reid.mission_id.empty()) {
+    ctx.reid.mission_id = ctx.source + ":" + ctx.profile + ":" + ctx.config_digest.substr(0, 8);
+  }
+  const std::string mission_id = ctx.reid.mission_id;
+  int restarts = 0;
 
   MissionResult res;
   const double t0 = source->Now();
@@ -177,20 +183,18 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
                      std::to_string(idx) + ", no longer held; recorded from the current frame");
             shot = &history.back();
           }
-          c.record = BuildCaptureRecord(c.decision, *shot, ctx);
-          if (files.captures) {
-            cv::Mat image;
-            if (opts.write_images) {
-              image = shot->frame_idx == obs->frame.frame_idx && !obs->image.empty()
-                          ? obs->image
-                          : source->ImageOf(shot->frame_idx);
-              if (image.empty() && !obs->image.empty()) {
-                opts.log("capture of frame " + std::to_string(shot->frame_idx) +
-                         ": the source no longer holds its image; JSON record only");
-              }
+          cv::Mat image;
+          if (files.captures && opts.write_images) {
+            image = shot->frame_idx == obs->frame.frame_idx && !obs->image.empty()
+                        ? obs->image
+                        : source->ImageOf(shot->frame_idx);
+            if (image.empty() && !obs->image.empty()) {
+              opts.log("capture of frame " + std::to_string(shot->frame_idx) +
+                       ": the source no longer holds its image; JSON record only");
             }
-            c.files = files.captures->Write(c.record, image);
           }
+          c.record = BuildCaptureRecord(c.decision, *shot, ctx, image);
+          if (files.captures) c.files = files.captures->Write(c.record, image);
           res.captures.push_back(c);
           for (MissionObserver* o : opts.observers) o->OnCapture(res.captures.back());
         }
@@ -214,6 +218,7 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
         }
         if (opts.when_done == WhenDone::kRestart) {
           ctl = opts.make_controller();
+          ctx.reid.mission_id = mission_id + "+r" + std::to_string(++restarts);
         } else {
           finished = true;
         }

@@ -5,6 +5,9 @@
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 
+#include "mission/ground_position.h"
+#include "sim/world.h"
+
 namespace doac {
 namespace {
 
@@ -23,12 +26,13 @@ std::string TruthCsvRow(const SimCapture& c) {
          PoseName(c.reported_pose) + "," + (c.animal_id >= 0 ? PoseName(c.true_pose) : "") + "," +
          Fmt(c.rel_azimuth_deg, 1) + "," + Fmt(c.true_box.w(), 0) + "," + Fmt(c.true_box.h(), 0) +
          "," + Fmt(c.depression_deg, 1) + "," + Fmt(c.slant_m, 2) + "," + Fmt(c.drone_n) + "," +
-         Fmt(c.drone_e) + "," + Fmt(c.animal_n) + "," + Fmt(c.animal_e);
+         Fmt(c.drone_e) + "," + Fmt(c.animal_n) + "," + Fmt(c.animal_e) + "," +
+         (c.position_error_m >= 0 ? Fmt(c.position_error_m) : "");
 }
 
 const char* kTruthHeader =
     "t,frame_idx,reason,animal_id,usable,why,reported_pose,true_pose,rel_azimuth_deg,true_w,"
-    "true_h,depression_deg,slant_m,drone_n,drone_e,animal_n,animal_e";
+    "true_h,depression_deg,slant_m,drone_n,drone_e,animal_n,animal_e,position_error_m";
 
 }  // namespace
 
@@ -118,11 +122,26 @@ void GroundTruthObserver::OnCapture(const MissionCapture& mc) {
     // The exposure is no longer held: nothing to judge it on.
     c = JudgeCapture(mc.decision, mc.record.t, mc.record.frame_idx, {}, cfg_.usable);
   }
+  if (ex && c.animal_id >= 0 && mc.record.animal) {
+    // The record's position against where the animal stood at the exposure.
+    double lat, lon;
+    sim::LocalToGps(source_->world().config().origin, c.animal_n, c.animal_e, &lat, &lon);
+    c.position_error_m =
+        LatLonDistanceM(lat, lon, mc.record.animal->lat_deg, mc.record.animal->lon_deg);
+    tally_.position_errors_m.push_back(c.position_error_m);
+  }
   ++tally_.captures;
   if (c.usable) {
     ++tally_.usable_captures;
     usable_ids_.insert(c.animal_id);
     tally_.distinct_usable = static_cast<int>(usable_ids_.size());
+    // Usable means within the tolerance of +-90 degrees: the sign says which flank.
+    (c.rel_azimuth_deg > 0 ? usable_right_ids_ : usable_left_ids_).insert(c.animal_id);
+    tally_.usable_left = static_cast<int>(usable_left_ids_.size());
+    tally_.usable_right = static_cast<int>(usable_right_ids_.size());
+    int both = 0;
+    for (int id : usable_left_ids_) both += usable_right_ids_.count(id) ? 1 : 0;
+    tally_.both_flanks_usable = both;
     if (tally_.time_to_first_usable_s < 0) tally_.time_to_first_usable_s = c.t;
   }
   if (truth_csv_) {

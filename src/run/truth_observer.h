@@ -41,6 +41,9 @@ struct SimCapture {
   Pose true_pose = Pose::kFront;
   double rel_azimuth_deg = 0, depression_deg = 0, slant_m = 0;
   double drone_n = 0, drone_e = 0, animal_n = 0, animal_e = 0;
+  // Distance (m) from the record's animal position to the truth; -1 when
+  // the record has none or no animal was under the box.
+  double position_error_m = -1;
 };
 
 // Judges a capture against the ground truth of the exposure its box came
@@ -66,6 +69,10 @@ struct TruthTally {
   double min_distance_m = 1e9;         // closest 3-D approach to any animal
   int standoff_violations = 0;
   int geofence_violations = 0;
+  // Individuals with a usable capture of their left / right flank / both
+  // (the flank the camera truly saw).
+  int usable_left = 0, usable_right = 0, both_flanks_usable = 0;
+  std::vector<double> position_errors_m;  // per capture with a position
 };
 
 class GroundTruthObserver : public MissionObserver {
@@ -86,6 +93,7 @@ class GroundTruthObserver : public MissionObserver {
   TruthTally tally_;
   std::vector<SimCapture> captures_;
   std::set<int> usable_ids_;
+  std::set<int> usable_left_ids_, usable_right_ids_;
   bool in_standoff_ = false, outside_fence_ = false;
   std::unique_ptr<LineWriter> truth_csv_;
   sim::TrajectoryPicture pic_;

@@ -1,4 +1,4 @@
-#include "eval/reid_fields.h"
+#include "run/reid_fields.h"
 
 #include <gtest/gtest.h>
 

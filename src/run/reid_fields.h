@@ -3,8 +3,8 @@
 // mission id (with the track id, the individual key), the flank, the
 // quality score (media/capture_quality.h) and where the animal stood
 // (mission/ground_position.h), plus the exposure time and the detector.
-#ifndef DOAC_EVAL_REID_FIELDS_H_
-#define DOAC_EVAL_REID_FIELDS_H_
+#ifndef DOAC_RUN_REID_FIELDS_H_
+#define DOAC_RUN_REID_FIELDS_H_
 
 #include <opencv2/core.hpp>
 #include <string>
@@ -19,8 +19,13 @@
 namespace doac {
 
 struct ReidContext {
-  std::string mission_id;  // e.g. "sim-seed9100", "replay-<video>", "fly-<UTC start>"
-  std::string detector;    // detector name and version ("" when unknown)
+  // The mission, unique per run: "fly:<UTC start>"; RunMission makes
+  // "<source>:<profile>:<config digest>" when empty (replay, simulator).
+  std::string mission_id;
+  std::string detector;  // detector name and version ("" when unknown)
+  // Stamp captures with the system clock when the telemetry has no time
+  // (live flight, simulator); recorded video keeps the time it carries.
+  bool wall_clock = false;
   CameraConfig camera;
   PositionErrors position;
   QualityConfig quality;
@@ -43,4 +48,4 @@ std::string UtcNowIso();
 
 }  // namespace doac
 
-#endif  // DOAC_EVAL_REID_FIELDS_H_
+#endif  // DOAC_RUN_REID_FIELDS_H_
