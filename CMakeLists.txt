@@ -105,9 +105,11 @@ doac_library(doac_batch src/batch doac_eval doac_perception doac_media doac_core
 # Exports for re-identification: `doac export` (docs/export.md).
 pkg_check_modules(XLSXWRITER REQUIRED IMPORTED_TARGET xlsxwriter)
 doac_library(doac_export src/export doac_media doac_core PkgConfig::XLSXWRITER)
-if(TARGET doac_eval_test)
-  target_link_libraries(doac_eval_test PRIVATE doac_export)  # exports of sim and replay runs
-endif()
+foreach(t doac_eval_test doac_run_test)  # exports of sim, replay and fly runs
+  if(TARGET ${t})
+    target_link_libraries(${t} PRIVATE doac_export)
+  endif()
+endforeach()
 
 # The one CLI: every apps/doac/*.cc registers its own subcommand.
 file(GLOB DOAC_APP_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/doac/*.cc)
