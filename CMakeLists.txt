@@ -122,6 +122,14 @@ add_custom_command(
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
   DEPENDS ${DOAC_WEB_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake VERBATIM)
 target_sources(doac_ui PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/doac_web_assets.cc)
+# Exports for re-identification: `doac export` (docs/export.md).
+pkg_check_modules(XLSXWRITER REQUIRED IMPORTED_TARGET xlsxwriter)
+doac_library(doac_export src/export doac_media doac_core PkgConfig::XLSXWRITER)
+foreach(t doac_eval_test doac_run_test)  # exports of sim, replay and fly runs
+  if(TARGET ${t})
+    target_link_libraries(${t} PRIVATE doac_export)
+  endif()
+endforeach()
 
 # The one CLI: every apps/doac/*.cc registers its own subcommand.
 file(GLOB DOAC_APP_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/doac/*.cc)
@@ -132,6 +140,7 @@ target_link_libraries(doac PRIVATE doac_eval doac_run doac_simlink doac_train do
 target_link_libraries(doac PRIVATE doac_batch)
 target_link_libraries(doac PRIVATE doac_simlink doac_arsdk)
 target_link_libraries(doac PRIVATE doac_ui)
+target_link_libraries(doac PRIVATE doac_export)
 
 # MAVLink interoperability with node-mavlink (npm, pinned); skipped (77) without node/npm.
 if(DOAC_BUILD_TESTS)
