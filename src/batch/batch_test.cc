@@ -267,7 +267,16 @@ TEST(RunBatch, ShardsResumeAndMergeLikeOneReplay) {
   ro.log = [](const std::string&) {};
   Replay(videos, ro);
   const std::vector<SummaryRow> single = CollectSummaries({ro.out_dir});
-  EXPECT_EQ(SummaryCsv(merged), SummaryCsv(single));
+  // Table 1 is identical. A batch task decodes each whole video for its
+  // trace, so it knows the decode counts; the replay of a video stops reading
+  // at the paper profile's capture and does not.
+  std::vector<SummaryRow> table1 = merged;
+  for (SummaryRow& r : table1) {
+    EXPECT_EQ(r.frames_decoded, r.frames_expected) << r.video;
+    EXPECT_GT(r.frames_decoded, 0) << r.video;
+    r.frames_decoded = r.frames_expected = -1;
+  }
+  EXPECT_EQ(SummaryCsv(table1), SummaryCsv(single));
   ASSERT_EQ(merged.size(), 3u);
   EXPECT_EQ(merged[0].capture_type, "ratio_threshold");
   EXPECT_EQ(merged[0].frame, 6);
