@@ -1,181 +1,248 @@
-# doac default configuration. Every key is optional: a missing key takes the
-# default written here (the same defaults are built into the code), so copy
-# only what you change. Override single keys on the command line with
-#   --set mission.orbit.standoff_m=9
-# Reference: docs/config.md.
+# doac default configuration, written by `doac config --dump-defaults` from the
+# schema in src/core/config_schema.cc (a test keeps them equal). Every key is
+# optional: a missing key takes the default written here, so copy only what
+# you change. Unknown keys and values out of range are refused. Override
+# single keys on the command line with --set mission.orbit.standoff_m=13.
+# After each key: what it means; unit in allowed range. Reference: docs/config.md.
 
+# Camera intrinsics: distance from box size, the simulator's camera, EXIF.
 camera:
-  width: 3840        # native image width, px (frames of another width are scaled)
-  height: 2160       # native image height, px
-  hfov_deg: 69       # horizontal field of view, degrees (focal px = width/2 / tan(hfov/2))
+  width: 3840                     # native image width (frames of another width are scaled); px in [1, 65536]
+  height: 2160                    # native image height; px in [1, 65536]
+  hfov_deg: 69.0                  # horizontal field of view; focal px = width/2 / tan(hfov/2); doac sim: 30 unless set; deg in (1, 179)
 
+# What every mission profile shares. The profile itself is chosen on the command line
+# (--profile for fly and replay, --policy for sim).
 mission:
-  profile: orbit     # paper | orbit | hover | track (the CLI's --profile wins)
-  species: zebra     # a name from `species:` below, or "auto" (from the detector class name)
-  fallback_species: zebra  # used by "auto" when a class name matches no species
-  conf_threshold: 0.25     # detections below this confidence are ignored
-  classes: []        # keep only these detector classes (ids or names); empty = all
-  # class_names: []  # the detector's names by id; front ends fill this from the model
-  ego_motion: commands     # what moved the camera (orbit/hover/track tracking):
-                           # commands | telemetry | none (recorded video: use none)
+  species: zebra                  # a name from `species`, or auto (from the detector class name)
+  fallback_species: zebra         # what auto uses when no species matches the class name
+  conf_threshold: 0.25            # detections below this confidence are ignored; in [0, 1]
+  classes: []                     # keep only these detector classes, by id ([0, 2]) or name ([zebra]); empty = all
+  # class_names: the detector's class names by id; front ends fill this in from the model (set it for traces without names)
+  ego_motion: commands            # what moved the camera between frames (orbit, hover, track): commands, telemetry, or none for recorded video
 
   # What a usable re-identification picture is (orbit, hover, track).
   capture:
-    min_box_w_px: 500       # box at least this wide...
-    min_box_h_px: 500       # ...and this high (after clipping to the frame)
-    min_frame_ratio: 0      # or min(w,h) >= ratio * min(frame w,h); 0 = off
-    size_margin: 0.1        # a box must beat the size by 10 % (detector boxes jitter)
+    min_box_w_px: 500.0           # a capture's box (clipped to the frame) is at least this wide...; px in [0, 65536]
+    min_box_h_px: 500.0           # ...and this high (reason abs_500x500); px in [0, 65536]
+    min_frame_ratio: 0.0          # also accept min(w,h) >= ratio x min(frame w,h) (reason ratio_threshold); 0 = off; in [0, 1]
+    size_margin: 0.1              # a box must beat the size by this share (detector boxes jitter); in [0, 1]
 
-  # Profile "paper": the published evaluation, number for number. Change
-  # these only to explore; the defaults reproduce the paper.
+  # Profile paper: the published evaluation, number for number; the defaults reproduce the
+  # paper.
   paper:
-    lock_iou: 0.3           # keep last frame's target when IoU >= this, else the largest box
-    vote_window: 5          # majority vote over the last N raw poses
-    side_window: 7          # window of "raw pose is left/right" flags...
-    side_needed: 5          # ...that must hold this many before approaching
-    yaw_step: 0.15          # unitless yaw of one orient/scan step
-    forward_step: 0.10      # unitless forward command while approaching
-    ratio: 0.1              # ratio_threshold: min(w,h) >= ratio * min(frame w,h)
-    abs_px: 500             # abs_500x500: w >= abs_px and h >= abs_px
-    timeout_steps: 300      # timeout_best_effort after this many approach steps
-    yaw_scale: 1.0          # multiplies yaw (the simulator maps it to rad/s)
-    forward_scale: 1.0      # multiplies forward (the simulator maps it to m/s)
+    lock_iou: 0.3                 # keep last frame's target when the best IoU is at least this, else the largest box; in [0, 1]
+    vote_window: 5                # majority vote over this many raw poses; frames in [1, 1000]
+    side_window: 7                # frames of "raw pose is left/right" kept; frames in [1, 1000]
+    side_needed: 5                # lateral frames in the side window needed to approach (<= side_window); frames in [1, 1000]
+    yaw_step: 0.15                # unitless yaw of one orient or scan step; in [0, 10]
+    forward_step: 0.1             # unitless forward command while approaching; in [0, 10]
+    ratio: 0.1                    # ratio_threshold: min(w,h) >= ratio x min(frame w,h); in [0, 1]
+    abs_px: 500.0                 # abs_500x500: w and h at least this; px in [0, 65536]
+    timeout_steps: 300            # timeout_best_effort after this many approach steps; steps in [1, 1000000000]
+    yaw_scale: 1.0                # multiplies every yaw command (doac sim: sim.paper_yaw_scale); in [0, 1000]
+    forward_scale: 1.0            # multiplies every forward command (doac sim: sim.paper_forward_scale); in [0, 1000]
 
   # Multi-object tracker (orbit, hover, track): ByteTrack-style.
   tracker:
-    high_conf: 0.5          # first association stage
-    low_conf: 0.1           # second stage for weak detections (>= conf_threshold anyway)
-    new_track_conf: 0.6     # an unmatched detection this confident starts a track
-    match_iou: 0.2          # min IoU to a predicted box, first stage
-    low_match_iou: 0.5      # min IoU, second stage
-    tentative_iou: 0.3      # min IoU for tracks not yet confirmed
-    min_hits: 2             # detections before a track is confirmed
-    max_age: 30             # frames a lost track coasts before it is dropped
-    default_dt: 0.033333    # seconds between frames when timestamps do not advance
+    high_conf: 0.5                # detections at least this confident go to the first association stage; in [0, 1]
+    low_conf: 0.1                 # weaker ones down to this go to the second stage (<= high_conf); in [0, 1]
+    new_track_conf: 0.6           # an unmatched detection this confident starts a track; in [0, 1]
+    match_iou: 0.2                # minimum IoU between a predicted box and a detection, first stage; in [0, 1]
+    low_match_iou: 0.5            # the same, second stage; in [0, 1]
+    tentative_iou: 0.3            # the same, for tracks not yet confirmed; in [0, 1]
+    min_hits: 2                   # detections before a track is confirmed; detections in [1, 1000]
+    max_age: 30                   # frames a lost track coasts before it is dropped; frames in [0, 100000]
+    default_dt: 0.033333          # seconds between frames when the timestamps do not advance; s in (0, 10]
 
-  # Pose fused over each track.
+  # Pose fused over each track (orbit, hover, track).
   pose:
-    decay_s: 1.0            # a view's weight falls by e every decay_s seconds
-    gate: 0.6               # fused probability of a wanted pose needed to approach
-    release: 0.4            # while approaching, orient again only below this
-    min_obs: 3              # classified frames before the fused pose counts
-    raw_must_agree: true    # a capture also needs the frame's own pose to be wanted
+    decay_s: 1.0                  # a view's weight falls by e every decay_s seconds; s in (0, 3600]
+    gate: 0.6                     # fused probability of a wanted pose needed to approach or capture; in [0, 1]
+    release: 0.4                  # while approaching, orient again only below this (<= gate); in [0, 1]
+    min_obs: 3                    # classified frames before the fused pose counts; frames in [0, 1000]
+    raw_must_agree: true          # a capture also needs the frame's own pose to be wanted
 
-  # Profile "orbit" (SI units, body frame).
+  # Profile orbit (SI units, body frame; distances camera to animal, estimated from the
+  # box).
   orbit:
-    standoff_m: 12.0        # never closer to the target (estimated camera-to-animal distance)
-    orbit_radius_m: 20.0    # circle the target at this distance while orienting
-    orbit_speed_mps: 1.5    # sideways speed while circling
-    max_forward_mps: 2.0    # approach speed far from the goal size
-    min_approach_mps: 0.3   # approach speed just short of it
-    max_backoff_mps: 1.0    # reverse speed (inside the standoff)
-    max_lateral_mps: 2.0
-    max_speed_mps: 3.0      # horizontal speed, all components together
-    max_yaw_rate_rps: 0.5
-    yaw_gain: 1.5           # rad/s of yaw per rad of bearing error
-    range_gain: 0.3         # m/s per m of distance error while circling
-    standoff_gain: 0.5      # m/s per m left before the standoff (braking)
-    slow_zone: 0.5          # approach slows over the last 50 % of the size gap
-    approach_alt_m: 14.0    # with telemetry: descend toward this height while approaching; 0 = off
-    max_vertical_mps: 1.0
-    vertical_gain: 0.5      # m/s of descent per m above approach_alt_m
-    target_timeout_s: 120   # give up on one animal after this long
-    capture_on_timeout: true  # at the timeout keep a best-effort picture if the flank is seen
-    lost_timeout_s: 3.0     # a target out of sight this long is given up
-    max_captures: 0         # stop after this many captures; 0 = every animal
-    search_yaw_rate_rps: 0.2  # turn slowly when nothing is tracked
-    search_climb_mps: 0.0   # climb while searching (0 = hold altitude)
-    search_max_alt_m: 40.0  # ...up to this height above ground (needs telemetry)
-    tilt_margin: 0.05       # front/back: neighbour-pose probability margin that picks the side
-    motion_min_bl_s: 0.2    # front/back: else orbit the way the animal walks, if this fast
-    default_direction: 1    # front/back with no clue: +1 orbit right first, -1 left
+    standoff_m: 12.0              # the controller's closest approach to its target (>= safety.min_standoff_m, the hard floor); m in [1, 1000]
+    orbit_radius_m: 20.0          # circle the target at this distance while orienting (>= standoff_m); m in (0, 5000]
+    orbit_speed_mps: 1.5          # sideways speed while circling; m/s in [0, 30]
+    max_forward_mps: 2.0          # approach speed far from the goal size; m/s in [0, 30]
+    min_approach_mps: 0.3         # approach speed just short of it (<= max_forward_mps); m/s in [0, 30]
+    max_backoff_mps: 1.0          # reverse speed (inside the standoff); m/s in [0, 30]
+    max_lateral_mps: 2.0          # largest sideways speed; m/s in [0, 30]
+    max_speed_mps: 3.0            # horizontal speed, all components together; m/s in [0, 30]
+    max_yaw_rate_rps: 0.5         # largest yaw rate; rad/s in [0, 10]
+    yaw_gain: 1.5                 # rad/s of yaw per rad of bearing error (centring); 1/s in [0, 100]
+    range_gain: 0.3               # m/s per m of distance error while circling; 1/s in [0, 100]
+    standoff_gain: 0.5            # m/s per m left before the standoff (braking); 1/s in [0, 100]
+    slow_zone: 0.5                # approach slows over this share of the box-size gap; in (0, 1]
+    approach_alt_m: 14.0          # with telemetry: descend toward this height while approaching; 0 = off; m in [0, 10000]
+    max_vertical_mps: 1.0         # largest vertical speed; m/s in [0, 20]
+    vertical_gain: 0.5            # m/s of descent per m above approach_alt_m; 1/s in [0, 100]
+    target_timeout_s: 120.0       # give up on one animal after this long; s in (0, 86400]
+    capture_on_timeout: true      # at the timeout keep a best-effort picture if the flank is seen
+    lost_timeout_s: 3.0           # a target out of sight this long is given up; s in [0, 3600]
+    max_captures: 0               # stop after this many captures; 0 = every animal; in [0, 1000000]
+    search_yaw_rate_rps: 0.2      # turn slowly when nothing is tracked; rad/s in [-10, 10]
+    search_climb_mps: 0.0         # climb while searching (0 = hold altitude); m/s in [0, 20]
+    search_max_alt_m: 40.0        # ...up to this height above ground (needs telemetry); m in [0, 10000]
+    tilt_margin: 0.05             # front/back: neighbour-pose probability margin that picks the side; in [0, 1]
+    motion_min_bl_s: 0.2          # front/back: else orbit the way the animal walks, if this fast; body lengths/s in [0, 100]
+    default_direction: 1          # front/back with no clue: +1 orbit right first, -1 left; in [-1, 1]
 
-  # Disturbance guard (orbit).
+  # Disturbance guard (orbit): hold or back off when animals flee.
   guard:
-    enabled: true
-    flee_bl_s: 1.0          # own speed, body lengths per second, that counts as fleeing
-    group_fraction: 0.5     # ...for this share of the group
-    min_group: 2            # the group rule needs at least this many animals
-    min_track_hits: 5       # young tracks are ignored (velocity not settled)
-    calm_s: 10.0            # quiet this long before approaching again
-    action: hold            # hold | back_off
-    backoff_mps: 1.0        # back_off: reverse at this speed...
-    backoff_s: 3.0          # ...for this long, then hold
+    enabled: true                 # false turns the guard off
+    flee_bl_s: 1.0                # an animal's own speed that counts as fleeing; body lengths/s in [0, 100]
+    group_fraction: 0.5           # the guard also trips when this share of the group flees...; in [0, 1]
+    min_group: 2                  # ...and the group has at least this many tracked animals; animals in [1, 10000]
+    min_track_hits: 5             # younger tracks are not judged (velocity not settled); detections in [0, 10000]
+    calm_s: 10.0                  # quiet this long before approaching again; s in [0, 3600]
+    action: hold                  # hold (zero velocity) or back_off
+    backoff_mps: 1.0              # back_off: reverse at this speed...; m/s in [0, 30]
+    backoff_s: 3.0                # ...for this long, then hold; s in [0, 3600]
 
-  # Baseline "track" (herd tracking).
+  # Baseline track (herd tracking); it also uses mission.orbit.standoff_m and the orbit
+  # speed limits.
   track:
-    target_side_px: 500     # mean longest box side to hold
-    tolerance: 0.25         # +-25 % band without forward motion
-    centre_band: 0.5        # keep the herd centroid in the centre 50 % of the width
-    speed_mps: 1.0
-    yaw_gain: 1.0
+    target_side_px: 500.0         # mean longest box side to hold (30 tracking, 100 behaviour, 500 re-ID); px in (0, 65536]
+    tolerance: 0.25               # no forward motion within +-25 % of it; in [0, 10]
+    centre_band: 0.5              # keep the herd centroid in the centre 50 % of the width; in (0, 1]
+    speed_mps: 1.0                # forward or backward speed outside the size band; m/s in [0, 30]
+    yaw_gain: 1.0                 # rad/s per rad of centroid bearing outside the band; 1/s in [0, 100]
 
-# Species: size (for distance from box size) and the views that show the
-# surface of interest. Add a species by adding a section; unknown keys of a
-# built-in keep their defaults.
+# Species: size (for distance from box size) and the views that show the surface of
+# interest. A section for a built-in changes only the keys it names; a new name adds a
+# species (default surfaces: left and right).
 species:
-  zebra:
+  zebra:  # flank stripes
     body_length_m: 2.5
     body_height_m: 1.4
-    surfaces: [left, right]       # flank stripes
-    class_names: [zebra]          # detector class names containing this mean zebra
-  giraffe:
+    surfaces: [left, right]
+    class_names: [zebra]
+  giraffe:  # coat patches on flank and neck
     body_length_m: 3.5
     body_height_m: 5.0
-    surfaces: [left, right]       # coat patches on flank and neck
+    surfaces: [left, right]
     class_names: [giraffe]
-  tiger:
+  tiger:  # flank stripes
     body_length_m: 2.5
     body_height_m: 1.0
-    surfaces: [left, right]       # flank stripes
+    surfaces: [left, right]
     class_names: [tiger]
-  elephant:
+  elephant:  # ear outlines: notches, tears
     body_length_m: 6.0
     body_height_m: 3.0
-    surfaces: [front, front-left, left, right, front-right]  # ear outlines
+    surfaces: [front, front-left, left, right, front-right]
     class_names: [elephant]
-  wild_dog:
+  wild_dog:  # coat patches
     body_length_m: 1.1
     body_height_m: 0.7
-    surfaces: [left, right]       # coat patches
-    class_names: [wild_dog, wild dog, painted]
+    surfaces: [left, right]
+    class_names: [wild_dog, "wild dog", painted]
 
 # Flight limits, enforced on every command to every vehicle (docs/flight.md).
 safety:
-  max_speed_mps: 3.0         # horizontal speed
-  max_vertical_mps: 1.0
-  max_yaw_rate_rps: 0.6      # rad/s
-  min_alt_m: 8.0             # altitude band above take-off: no descending at the floor...
-  max_alt_m: 60.0            # ...no climbing at the ceiling
-  geofence_radius_m: 300.0   # around home; at the edge only inward motion
-  min_standoff_m: 10.0       # no velocity toward an animal closer than this
-  perception_timeout_s: 0.5  # no fresh perception this long: hover
-  heartbeat_timeout_s: 1.5   # no vehicle heartbeat this long: hover, mission paused
-  battery_reserve_frac: 0.2  # below this...
-  battery_action: return     # ...return | land | hover
+  max_speed_mps: 3.0              # horizontal speed; m/s in (0, 50]
+  max_vertical_mps: 1.0           # vertical speed; m/s in (0, 20]
+  max_yaw_rate_rps: 0.6           # yaw rate; rad/s in (0, 10]
+  min_alt_m: 8.0                  # altitude band above take-off: no descending at the floor...; m in [0, 10000]
+  max_alt_m: 60.0                 # ...no climbing at the ceiling; m in (0, 10000]
+  geofence_radius_m: 300.0        # around home; at the edge only inward motion; m in (0, 100000]
+  min_standoff_m: 10.0            # no velocity toward an animal closer than this (the hard floor); m in [0, 1000]
+  perception_timeout_s: 0.5       # no fresh perception this long: hover; s in (0, 60]
+  heartbeat_timeout_s: 1.5        # no vehicle heartbeat this long: hover, mission paused, link reported lost; s in (0, 60]
+  battery_reserve_frac: 0.2       # below this...; in [0, 1]
+  battery_action: return          # ...return, land or hover
 
 # The MAVLink link to a PX4 / ArduPilot vehicle (docs/flight.md).
 vehicle:
-  sysid: 255                 # doac's system id (a ground station)
-  compid: 190
-  setpoint_hz: 20            # setpoint stream rate, 10..100
-  setpoint_timeout_s: 0.5    # a command not refreshed this long becomes zero velocity
-  command_timeout_s: 1.5     # wait for COMMAND_ACK (three attempts)
-  takeoff_climb_mps: 1.0     # PX4: offboard climb speed for --takeoff
-  frame: body_offset_ned     # or body_ned
-  gimbal_pitch_deg: -90      # camera mount angle (0 horizon, -90 nadir); set it to yours
+  sysid: 255                      # doac's MAVLink system id (a ground station); in [1, 255]
+  compid: 190                     # doac's MAVLink component id; in [1, 255]
+  setpoint_hz: 20.0               # setpoint stream rate (autopilots need >= 10 Hz); Hz in [10, 100]
+  setpoint_timeout_s: 0.5         # a command not refreshed this long becomes zero velocity; s in (0, 10]
+  command_timeout_s: 1.5          # wait for COMMAND_ACK (three attempts); s in (0, 60]
+  takeoff_climb_mps: 1.0          # PX4: offboard climb speed for --takeoff; m/s in (0, 10]
+  frame: body_offset_ned          # MAVLink frame of velocity setpoints
+  gimbal_pitch_deg: -90.0         # camera mount angle (0 horizon, -90 nadir): set it to yours; doac sim: -30 unless set; deg in [-90, 0]
 
-# Closed-loop simulator (doac sim; docs/simulator.md). Scenarios overlay this.
+# Closed-loop simulator (doac sim, sim-vehicle, fly --vehicle sim; docs/simulator.md).
+# Scenarios overlay this section.
 sim:
-  duration_s: 120          # flight seconds per episode
-  fps: 30                  # camera / controller rate
-  restart_when_done: false # true: a finished controller (paper: first capture) starts afresh; false: it hovers
-  paper_yaw_scale: 2.0     # paper's unitless yaw 0.15 -> 0.3 rad/s
-  paper_forward_scale: 20.0  # paper's forward 0.10 -> 2 m/s
-  origin: {lat_deg: 0.29, lon_deg: 36.90, alt_m: 1800}  # near Mpala, Kenya
-  drone: {start_distance_m: 30, start_alt_m: 15, gimbal_pitch_deg: -30, tau_s: 0.4,
-          max_accel_mps2: 4, gust_sigma_mps: 0.3, endurance_s: 1500}
-  perception: {det_half_px: 20, pose_accuracy: 0.75, pose_neighbour: 0.18, fp_rate: 0.02,
-               latency_frames: 3}
-  usable: {flank_tolerance_deg: 22.5, min_box_w_px: 500, min_box_h_px: 500,
-           min_visible_frac: 0.9, max_depression_deg: 45}
+  duration_s: 120.0               # flight seconds per episode; s in (0, 86400]
+  fps: 30.0                       # camera / controller rate; Hz in [1, 240]
+  restart_when_done: false        # true: a finished controller (paper: first capture) starts afresh; false: it hovers
+  paper_yaw_scale: 2.0            # rad/s of one unit of the paper's yaw (0.15 -> 0.3 rad/s); rad/s in [0, 100]
+  paper_forward_scale: 20.0       # m/s of one unit of the paper's forward (0.10 -> 2 m/s); m/s in [0, 1000]
+  seed: 1                         # world seed of doac fly --vehicle sim; in [0, 2147483647]
+  herd: [{species: zebra, count: 12}]  # the animals: a list of {species, count}
+  herd_spread_m: 15.0             # animals within this radius of the centre; m in [0, 10000]
+  herd_distance_m: 0.0            # herd centre north of home; m in [-100000, 100000]
+  bushes: 0                       # bushes (occlusion); in [0, 10000]
+  bush_spread_m: 25.0             # bushes within this radius; m in [0, 100000]
+
+  # Where home is (GPS in EXIF and telemetry).
+  origin:
+    lat_deg: 0.29                 # latitude (near Mpala, Kenya); deg in [-85, 85]
+    lon_deg: 36.9                 # longitude; deg in [-180, 180]
+    alt_m: 1800.0                 # altitude above sea level; m in [-500, 9000]
+
+  # The simulated airframe.
+  drone:
+    start_distance_m: 30.0        # start south of the herd centre, nose toward it; m in [0, 10000]
+    start_alt_m: 15.0             # start height above ground; m in [0, 10000]
+    tau_s: 0.4                    # first-order velocity response; s in (0, 100]
+    max_accel_mps2: 4.0           # acceleration limit; m/s^2 in (0, 100]
+    max_speed_mps: 12.0           # airframe limit, before safety; m/s in (0, 100]
+    max_vertical_mps: 3.0         # airframe vertical limit; m/s in (0, 50]
+    max_yaw_rate_rps: 1.75        # airframe yaw-rate limit; rad/s in (0, 20]
+    endurance_s: 1500.0           # hover endurance on a full battery; s in (0, 1000000]
+    drag_power: 0.01              # extra drain per (m/s)^2, relative to hover; 1/(m/s)^2 in [0, 10]
+    gust_sigma_mps: 0.3           # wind gusts not rejected by the autopilot; m/s in [0, 50]
+    gust_tau_s: 2.0               # gust correlation time; s in (0, 1000]
+
+  # Herd behaviour (rates per second).
+  behaviour:
+    heading_noise_rps: 0.15       # random walk of heading while grazing; rad/s in [0, 10]
+    turn_rate_per_s: 0.05         # larger re-orientations while grazing; 1/s in [0, 100]
+    walk_rate_per_s: 0.01         # the herd starts walking; 1/s in [0, 100]
+    walk_speed_mps: 1.0           # walking speed; m/s in [0, 50]
+    walk_duration_s: 20.0         # how long a walk lasts; s in [0, 86400]
+    vigilance_rate_per_s: 0.02    # spontaneous head-up; 1/s in [0, 100]
+    vigilance_duration_s: 6.0     # how long vigilance lasts; s in [0, 86400]
+    flee_duration_s: 8.0          # how long a flight lasts; s in [0, 86400]
+    contagion: 0.5                # chance a herd mate within 15 m joins a flight; in [0, 1]
+    altitude_weight: 1.5          # altitude counts this much in the threat distance; in [0, 100]
+    flee_scale: 1.0               # multiplies every species' flee rate (skittish > 1); in [0, 1000]
+    fid_scale: 1.0                # multiplies every flight-initiation distance; in [0, 1000]
+
+  # What the simulated detector and pose classifier report.
+  perception:
+    detector_input_px: 640.0      # boxes are scaled by this / frame width; px in (0, 65536]
+    det_half_px: 20.0             # min side (detector px) detected with half of det_p_max; px in [0, 10000]
+    det_slope_px: 4.0             # width of that step; px in (0, 10000]
+    det_p_max: 0.97               # detection probability of big boxes; in [0, 1]
+    jitter_frac: 0.03             # box edge noise, share of the box side; in [0, 1]
+    fp_rate: 0.02                 # false positives per frame; 1/frame in [0, 1000]
+    pose_accuracy: 0.75           # pose accuracy on good views; in [0, 1]
+    pose_neighbour: 0.18          # errors to a neighbouring pose (both together); in [0, 1]
+    steep_start_deg: 35.0         # lateral views blur from here...; deg in [0, 90]
+    steep_full_deg: 75.0          # ...to fully ambiguous here (>= steep_start_deg); deg in [0, 90]
+    pose_resample_p: 0.35         # per frame: chance of a fresh classifier error; in [0, 1]
+    latency_frames: 3             # frames between exposure and controller; frames in [0, 1000]
+
+  # Ground truth: what counts as a usable re-identification picture.
+  usable:
+    flank_tolerance_deg: 22.5     # relative azimuth within this of +-90; deg in [0, 180]
+    min_box_w_px: 500.0           # true (unjittered) box width; px in [0, 65536]
+    min_box_h_px: 500.0           # true box height; px in [0, 65536]
+    min_visible_frac: 0.9         # share not occluded; in [0, 1]
+    max_depression_deg: 45.0      # camera depression at most; deg in [0, 90]
+    allow_truncated: false        # a box cut by the frame edge counts
+
+  # Flight behaviour per species, overriding the built-ins (zebra, giraffe, onager,
+  # wild_dog, gazelle).
+  # species: {<name>: {flight_initiation_m, flee_rate_per_s, flee_speed_mps, graze_speed_mps}}

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "apps/doac/command.h"
+#include "apps/doac/flag_checks.h"
 #include "core/config.h"
 #include "core/error.h"
 #include "perception/cli_options.h"
@@ -119,12 +120,17 @@ void Setup(CLI::App& app) {
   auto* sub = app.add_subcommand("bench", "Per-stage perception latency as JSON");
   AddPerceptionFlags(sub, &args->perception, /*require_detector=*/true);
   sub->add_option("--image", args->image, "image to run on (default: a synthetic 4K frame)");
-  sub->add_option("--runs", args->runs, "timed runs")->capture_default_str();
+  sub->add_option("--runs", args->runs, "timed runs")->capture_default_str()->check(Within(1, 1e6));
   sub->add_option("--pose-crops", args->pose_crops,
                   "crops per run for the pose stage when the detector finds fewer")
-      ->capture_default_str();
-  sub->add_option("--width", args->width, "synthetic frame width")->capture_default_str();
-  sub->add_option("--height", args->height, "synthetic frame height")->capture_default_str();
+      ->capture_default_str()
+      ->check(Within(0, 1000));
+  sub->add_option("--width", args->width, "synthetic frame width")
+      ->capture_default_str()
+      ->check(Within(1, 65536));
+  sub->add_option("--height", args->height, "synthetic frame height")
+      ->capture_default_str()
+      ->check(Within(1, 65536));
   sub->callback([args] { RunBench(*args); });
 }
 

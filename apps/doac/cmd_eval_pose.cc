@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "apps/doac/command.h"
+#include "apps/doac/flag_checks.h"
 #include "core/error.h"
 #include "train/train_pose.h"
 
@@ -22,8 +23,11 @@ void Setup(CLI::App& app) {
                   "Folder for report.json, report.md and confusion.png (default: print only)");
   sub->add_option("--device", o->device, "cpu or cuda[:N]")->capture_default_str();
   sub->add_option("--threads", o->threads, "Intra-op threads (0 = library default)")
-      ->capture_default_str();
-  sub->add_option("--batch", o->batch, "Crops per forward")->capture_default_str();
+      ->capture_default_str()
+      ->check(Within(0, 1024));
+  sub->add_option("--batch", o->batch, "Crops per forward")
+      ->capture_default_str()
+      ->check(Within(1, 4096));
   sub->add_flag("--no-progress", *no_progress, "No progress bar");
   sub->callback([=] {
     EvalPoseOptions opt = *o;

@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "apps/doac/command.h"
+#include "apps/doac/config_flags.h"
+#include "apps/doac/flag_checks.h"
 #include "core/config.h"
 #include "core/error.h"
 #include "eval/fly.h"
@@ -71,17 +73,17 @@ void Setup(CLI::App& app) {
                   "YOLO TorchScript export (ultralytics format=torchscript)")
       ->required();
   sub->add_option("--pose", a->fly.perception.pose_path, "pose classifier (TorchScript or .pth)");
-  sub->add_option("--config", a->config, "configuration file (YAML or JSON)");
-  sub->add_option("--set", a->sets, "override a config key: key.path=value");
+  AddConfigFlags(sub, &a->config, &a->sets);
   sub->add_option("--profile", a->fly.profile, "mission profile: orbit or paper")
       ->capture_default_str();
   sub->add_option("--out", a->fly.out_dir, "output folder")->capture_default_str();
   sub->add_option("--rate", a->fly.control_hz, "control rate (Hz)")->capture_default_str();
   sub->add_option("--takeoff", a->fly.takeoff_alt_m,
                   "arm, take control and climb to this altitude (m) first");
-  sub->add_option("--max-seconds", a->fly.max_seconds, "stop after this long");
+  sub->add_option("--max-seconds", a->fly.max_seconds, "stop after this long (0: no limit)")
+      ->check(Within(0, 1e7));
   sub->add_option("--device", a->device, "cpu or cuda[:N]")->capture_default_str();
-  sub->add_option("--threads", a->threads, "torch threads (0: default)");
+  sub->add_option("--threads", a->threads, "torch threads (0: default)")->check(Within(0, 1024));
   sub->add_flag("--quiet", a->quiet, "no live status line");
   sub->callback([a] { Run(*a); });
 }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "apps/doac/command.h"
+#include "apps/doac/flag_checks.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "perception/fixture_models.h"
@@ -62,7 +63,9 @@ void Setup(CLI::App& app) {
   sub->add_option("--scale", args->scale, "YOLO11 scale")
       ->capture_default_str()
       ->check(CLI::IsMember({"n", "s", "m", "l", "x"}));
-  sub->add_option("--seed", args->seed, "random seed")->capture_default_str();
+  sub->add_option("--seed", args->seed, "random seed")
+      ->capture_default_str()
+      ->check(Within(0, 1.8e19));
   sub->add_option("--vit-depth", args->vit_depth, "ViT blocks (12 = real ViT-S/14 cost)")
       ->capture_default_str()
       ->check(CLI::Range(1, 12));

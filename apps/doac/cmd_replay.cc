@@ -5,6 +5,8 @@
 #include <vector>
 
 #include "apps/doac/command.h"
+#include "apps/doac/config_flags.h"
+#include "apps/doac/flag_checks.h"
 #include "core/config.h"
 #include "core/error.h"
 #include "eval/replay.h"
@@ -53,14 +55,16 @@ void Setup(CLI::App& app) {
   sub->add_option("--out", a->out, "output folder")->required();
   sub->add_option("--profile", a->profile, "mission profile: paper or orbit")
       ->capture_default_str();
-  sub->add_option("--config", a->config, "configuration file (YAML or JSON)");
-  sub->add_option("--set", a->sets, "override a setting, e.g. --set mission.paper.ratio=0.2");
+  AddConfigFlags(sub, &a->config, &a->sets);
   sub->add_option("--detector", a->detector, "detector (ultralytics TorchScript); for videos");
   sub->add_option("--pose", a->pose, "pose classifier; for videos");
   sub->add_option("--device", a->device, "cpu or cuda[:N]")->capture_default_str();
-  sub->add_option("--threads", a->threads, "torch threads per job (0 = default)");
+  sub->add_option("--threads", a->threads, "torch threads per job (0 = default)")
+      ->check(Within(0, 1024));
   sub->add_flag("--tiled", a->tiled, "tiled detection for small animals in big frames");
-  sub->add_option("--jobs", a->jobs, "sources replayed in parallel")->capture_default_str();
+  sub->add_option("--jobs", a->jobs, "sources replayed in parallel")
+      ->capture_default_str()
+      ->check(Within(1, 1024));
   sub->add_option("--shard", a->shard,
                   "K/N: take sources K, K+N, K+2N, ... (K from 0), e.g. $SLURM_ARRAY_TASK_ID/8");
   sub->add_flag("--no-images", a->no_images, "capture records only, no JPEGs");

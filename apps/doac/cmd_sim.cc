@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "apps/doac/command.h"
+#include "apps/doac/config_flags.h"
+#include "apps/doac/flag_checks.h"
 #include "core/config.h"
 #include "core/error.h"
 #include "eval/montecarlo.h"
@@ -118,15 +120,18 @@ void Setup(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--policy", a->policy, "hover, track, paper or orbit")->capture_default_str();
   sub->add_option("--episodes", a->episodes, "Monte Carlo episodes (seeds seed..seed+N-1)")
-      ->capture_default_str();
-  sub->add_option("--seed", a->seed, "first seed")->capture_default_str();
-  sub->add_option("--set", a->sets, "override a setting, e.g. --set sim.bushes=20");
-  sub->add_option("--config", a->config, "configuration file (YAML or JSON)");
+      ->capture_default_str()
+      ->check(Within(1, 1e7));
+  sub->add_option("--seed", a->seed, "first seed")->capture_default_str()->check(Within(0, 1.8e19));
+  AddConfigFlags(sub, &a->config, &a->sets);
   sub->add_option("--out", a->out, "output folder")->capture_default_str();
   sub->add_flag("--json", a->json, "print the aggregate metrics as one JSON object");
-  sub->add_option("--jobs", a->jobs, "worker threads for Monte Carlo")->capture_default_str();
+  sub->add_option("--jobs", a->jobs, "worker threads for Monte Carlo")
+      ->capture_default_str()
+      ->check(Within(1, 1024));
   sub->add_flag("--compare", a->compare, "run hover, track, paper and orbit on the same seeds");
-  sub->add_option("--duration", a->duration, "flight seconds per episode (sim.duration_s)");
+  sub->add_option("--duration", a->duration, "flight seconds per episode (sim.duration_s)")
+      ->check(Within(0.001, 86400));
   sub->add_option("--link", a->link, "inproc (default) or mavlink")->capture_default_str();
   sub->add_flag("--no-outputs", a->no_outputs, "headless: metrics only, no files");
   sub->callback([a] { Run(*a); });

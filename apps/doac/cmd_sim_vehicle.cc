@@ -12,6 +12,8 @@
 #include <thread>
 
 #include "apps/doac/command.h"
+#include "apps/doac/config_flags.h"
+#include "apps/doac/flag_checks.h"
 #include "core/error.h"
 #include "eval/sim_mission.h"
 #include "sim/scenario.h"
@@ -74,14 +76,15 @@ void Setup(CLI::App& app) {
       ->required();
   sub->add_option("--scenario", a->scenario, "built-in scenario or a YAML file")
       ->capture_default_str();
-  sub->add_option("--config", a->config, "configuration file (YAML or JSON)");
-  sub->add_option("--set", a->sets, "override a config key: key.path=value");
+  AddConfigFlags(sub, &a->config, &a->sets);
   sub->add_option("--autopilot", a->autopilot, "px4 or ardupilot conventions")
       ->capture_default_str();
-  sub->add_option("--seed", a->seed, "world seed")->capture_default_str();
+  sub->add_option("--seed", a->seed, "world seed")->capture_default_str()->check(Within(0, 1.8e19));
   sub->add_option("--telemetry-hz", a->telemetry_hz, "telemetry rate, 10..50")
-      ->capture_default_str();
-  sub->add_option("--duration", a->duration_s, "stop after this many seconds (0: run until ^C)");
+      ->capture_default_str()
+      ->check(Within(10, 50));
+  sub->add_option("--duration", a->duration_s, "stop after this many seconds (0: run until ^C)")
+      ->check(Within(0, 1e7));
   sub->add_flag("--on-ground", a->on_ground, "start landed and disarmed (default: hovering)");
   sub->callback([a] { Run(*a); });
 }

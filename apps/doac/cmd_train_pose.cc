@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "apps/doac/command.h"
+#include "apps/doac/flag_checks.h"
 #include "core/error.h"
 #include "train/train_pose.h"
 
@@ -34,7 +35,8 @@ void Setup(CLI::App& app) {
                   "Where report.json, report.md and confusion.png go (default: folder of --out)");
   sub->add_option("--epochs", o->epochs, "Maximum head epochs")->capture_default_str();
   sub->add_option("--seed", o->seed, "Seed for the split, augmentation, init and sampling")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(Within(0, 1.8e19));
   sub->add_option("--views", o->views, "Cached views per training image (1 plain + augmented ones)")
       ->capture_default_str();
   sub->add_option("--batch", o->batch, "Head batch size")->capture_default_str();
@@ -50,7 +52,8 @@ void Setup(CLI::App& app) {
                 "Sample crops uniformly instead of balancing classes");
   sub->add_option("--device", o->device, "cpu or cuda[:N]")->capture_default_str();
   sub->add_option("--threads", o->threads, "Intra-op threads (0 = library default)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(Within(0, 1024));
   sub->add_flag("--no-progress", *no_progress, "No progress bars");
   sub->add_flag("-q,--quiet", o->quiet, "No log lines");
   sub->callback([=] {

@@ -1,9 +1,12 @@
 // doac: detect, orient, approach, capture. One binary, one subcommand per job.
+#include <algorithm>
 #include <cstdio>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "apps/doac/command.h"
+#include "core/closest_name.h"
 #include "core/error.h"
 
 namespace doac::app {
@@ -27,6 +30,21 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "doac 0.1.0");
   for (auto& [name, setup] : doac::app::Registry()) setup(app);
+  // The first word names the command. CLI11 would answer a wrong one with "A
+  // subcommand is required" (or, with --help, the top-level help and exit 0).
+  if (argc > 1 && argv[1][0] != '-') {
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+      names.push_back(sub->get_name());
+    }
+    const std::string word = argv[1];
+    if (std::find(names.begin(), names.end(), word) == names.end()) {
+      const std::string best = doac::ClosestName(word, names);
+      std::fprintf(stderr, "doac: error: unknown command '%s'%s; doac --help lists them\n",
+                   word.c_str(), best.empty() ? "" : (" (did you mean " + best + "?)").c_str());
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

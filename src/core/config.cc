@@ -2,9 +2,12 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cerrno>
+#include <climits>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -21,8 +24,9 @@ Json ScalarToJson(const YAML::Node& n) {
   if (s == "false" || s == "False" || s == "FALSE") return Json(false);
   {
     char* end = nullptr;
+    errno = 0;
     const long long v = std::strtoll(s.c_str(), &end, 10);
-    if (end && *end == '\0') return Json(static_cast<int64_t>(v));
+    if (end && *end == '\0' && errno != ERANGE) return Json(static_cast<int64_t>(v));
   }
   {
     char* end = nullptr;
@@ -32,7 +36,25 @@ Json ScalarToJson(const YAML::Node& n) {
   return Json(s);
 }
 
-Json YamlToJson(const YAML::Node& n) {
+// Limits that keep a hostile document from crashing doac: a recursive alias
+// (`a: &x [*x]`) nests forever, and aliases of aliases multiply nodes.
+constexpr int kMaxDepth = 64;
+constexpr int64_t kMaxNodes = 1000000;
+
+struct Walk {
+  const std::string& origin;
+  int64_t nodes = 0;
+};
+
+Json YamlToJson(const YAML::Node& n, Walk* w, int depth) {
+  if (depth > kMaxDepth) {
+    throw Error(w->origin + ": nested deeper than " + std::to_string(kMaxDepth) +
+                " levels (a recursive YAML alias?)");
+  }
+  if (++w->nodes > kMaxNodes) {
+    throw Error(w->origin + ": more than " + std::to_string(kMaxNodes) +
+                " values (aliases that expand without end?)");
+  }
   switch (n.Type()) {
     case YAML::NodeType::Null:
     case YAML::NodeType::Undefined:
@@ -41,16 +63,24 @@ Json YamlToJson(const YAML::Node& n) {
       return ScalarToJson(n);
     case YAML::NodeType::Sequence: {
       Json a = Json::array();
-      for (const auto& c : n) a.push_back(YamlToJson(c));
+      for (const auto& c : n) a.push_back(YamlToJson(c, w, depth + 1));
       return a;
     }
     case YAML::NodeType::Map: {
       Json o = Json::object();
-      for (const auto& kv : n) o[kv.first.as<std::string>()] = YamlToJson(kv.second);
+      for (const auto& kv : n) {
+        if (!kv.first.IsScalar()) throw Error(w->origin + ": a mapping key must be a plain name");
+        o[kv.first.Scalar()] = YamlToJson(kv.second, w, depth + 1);
+      }
       return o;
     }
   }
   return Json(nullptr);
+}
+
+Json YamlToJson(const YAML::Node& n, const std::string& origin) {
+  Walk w{origin};
+  return YamlToJson(n, &w, 0);
 }
 
 std::string Quote(const Json& v) { return v.dump(); }
@@ -60,7 +90,7 @@ std::string Quote(const Json& v) { return v.dump(); }
 Json ParseConfigText(const std::string& text, const std::string& origin) {
   try {
     YAML::Node root = YAML::Load(text);
-    Json j = YamlToJson(root);
+    Json j = YamlToJson(root, origin);
     if (j.is_null()) return Json::object();
     if (!j.is_object()) throw Error(origin + ": top level must be a mapping of sections");
     return j;
@@ -69,7 +99,18 @@ Json ParseConfigText(const std::string& text, const std::string& origin) {
   }
 }
 
-Json LoadConfigFile(const std::string& path) { return ParseConfigText(ReadFile(path), path); }
+Json LoadConfigFile(const std::string& path) {
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(st)) throw Error(path + ": no such file");
+  if (std::filesystem::is_directory(st)) {
+    throw Error(path + ": is a directory, expected a YAML or JSON file");
+  }
+  if (!std::filesystem::is_regular_file(st)) {
+    throw Error(path + ": not a regular file, expected a YAML or JSON file");
+  }
+  return ParseConfigText(ReadFile(path), path);
+}
 
 void ApplyOverride(Json* config, const std::string& assignment) {
   const size_t eq = assignment.find('=');
@@ -81,7 +122,7 @@ void ApplyOverride(Json* config, const std::string& assignment) {
   Json parsed;
   try {
     YAML::Node n = YAML::Load(value);
-    parsed = value.empty() ? Json("") : YamlToJson(n);
+    parsed = value.empty() ? Json("") : YamlToJson(n, "--set " + assignment);
   } catch (const YAML::Exception& e) {
     throw Error("--set " + assignment + ": bad value: " + e.msg);
   }
@@ -89,8 +130,8 @@ void ApplyOverride(Json* config, const std::string& assignment) {
   size_t start = 0;
   while (true) {
     const size_t dot = key.find('.', start);
-    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos
-                                                                       : dot - start);
+    const std::string part =
+        key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
     if (part.empty()) throw Error("--set " + assignment + ": empty key component");
     if (!node->is_object()) {
       if (!node->is_null()) throw Error("--set " + assignment + ": " + part + " is not a section");
@@ -141,6 +182,10 @@ int GetInt(const Json& section, const std::string& key, int def, const std::stri
   const Json& v = section[key];
   if (!v.is_number_integer()) {
     throw Error(where + "." + key + ": expected a whole number, got " + Quote(v));
+  }
+  if ((v.is_number_unsigned() && v.get<uint64_t>() > static_cast<uint64_t>(INT_MAX)) ||
+      (!v.is_number_unsigned() && (v.get<int64_t>() > INT_MAX || v.get<int64_t>() < INT_MIN))) {
+    throw Error(where + "." + key + ": " + Quote(v) + " is too large");
   }
   return v.get<int>();
 }

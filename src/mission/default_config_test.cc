@@ -20,7 +20,6 @@ TEST(DefaultConfigTest, BuildsEveryProfile) {
   for (const char* p : {"paper", "orbit", "hover", "track"}) {
     EXPECT_EQ(MakeController(p, cfg)->Name(), p);
   }
-  EXPECT_EQ(GetString(cfg["mission"], "profile", "", "mission"), "orbit");
   EXPECT_EQ(GetString(cfg["mission"], "ego_motion", "", "mission"), "commands");
 }
 

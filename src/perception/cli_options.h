@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "apps/doac/flag_checks.h"
 #include "perception/perceiver.h"
 
 namespace doac {
@@ -24,28 +25,37 @@ inline void AddPerceptionFlags(CLI::App* sub, PerceptionOptions* o, bool require
                   "pose classifier: TorchScript with doac.json, or a DINOv2 .pth checkpoint");
   sub->add_option("--device", o->device, "cpu, cuda or cuda:N")->capture_default_str();
   sub->add_option("--threads", o->threads, "intra-op threads (0 = library default)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(Within(0, 1024));
   sub->add_option("--conf", o->conf_threshold, "detector confidence threshold")
-      ->capture_default_str();
-  sub->add_option("--iou", o->iou_threshold, "NMS IoU threshold")->capture_default_str();
+      ->capture_default_str()
+      ->check(Within(0, 1));
+  sub->add_option("--iou", o->iou_threshold, "NMS IoU threshold")
+      ->capture_default_str()
+      ->check(Within(0, 1));
   sub->add_option("--max-det", o->max_det, "at most this many boxes per frame")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(Within(1, 100000));
   sub->add_option("--classes", o->classes,
                   "keep only these detector classes (names or ids, comma separated)")
       ->delimiter(',');
   sub->add_flag("--tiled", o->tiled, "tiled inference for small animals in big frames");
   sub->add_option("--tile-overlap", o->tile_overlap, "overlap of neighbouring tiles (0..0.9)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(Within(0, 0.9));
   sub->add_option("--max-pose-crops", o->max_pose_crops,
                   "classify the pose of at most this many largest boxes per frame")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(Within(0, 10000));
   sub->add_option("--imgsz", o->detector_imgsz,
-                  "detector input size when the model's config.txt does not say (default 640)");
+                  "detector input size when the model's config.txt does not say (default 640)")
+      ->check(Within(32, 8192));
   sub->add_option("--names", o->detector_names,
                   "detector class names when config.txt has none (comma separated)")
       ->delimiter(',');
   sub->add_option("--warmup", o->warmup, "warm-up forward passes at load time")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(Within(0, 1000));
   sub->add_flag("!--no-freeze", o->freeze, "do not torch::jit::freeze the models");
   sub->add_flag("--optimize", o->optimize, "also run torch::jit::optimize_for_inference");
 }

@@ -78,8 +78,10 @@ std::unique_ptr<PoseBackend> LoadNativePoseBackend(
   if (!class_names_override.empty()) info.class_names = class_names_override;
   const int k = ck.weights.num_classes();
   if (info.class_names.empty()) {
-    throw Error(pth_path + ": the checkpoint names no classes; pass --pose-classes or write " +
-                sidecar);
+    throw Error(pth_path +
+                ": the checkpoint names no classes; write them, in the model's output order, "
+                "into " +
+                sidecar + " ({\"class_names\": [...]})");
   }
   if (static_cast<int>(info.class_names.size()) != k) {
     throw Error(pth_path + ": " + std::to_string(info.class_names.size()) +

@@ -50,7 +50,7 @@ TEST(NativePoseTest, ClassNamesFromOverrideOrSidecarElseRefused) {
     LoadNativePoseBackend(path, NoWarmup(), {});
     ADD_FAILURE() << "loaded without class names";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("--pose-classes"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path + ".json"), std::string::npos) << e.what();
   }
   std::vector<std::string> canonical = {"front", "front-left", "left",  "back-left",
                                         "back",  "back-right", "right", "front-right"};

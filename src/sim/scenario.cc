@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "core/config_schema.h"
 #include "core/error.h"
 
 namespace doac::sim {
@@ -45,6 +46,7 @@ Json LoadScenario(const std::string& name_or_path) {
     }
     Json j = LoadConfigFile(name_or_path);
     if (!j.contains("sim")) throw Error(name_or_path + ": a scenario file needs a sim: section");
+    CheckConfigLayer(j, name_or_path);
     return j;
   }
   return Json{{"sim", sim}};
@@ -85,14 +87,17 @@ WorldConfig WorldConfigFromConfig(const Json& config) {
   dc.drag_power = GetNumber(d, "drag_power", dc.drag_power, dw);
   dc.gust_sigma_mps = GetNumber(d, "gust_sigma_mps", dc.gust_sigma_mps, dw);
   dc.gust_tau_s = GetNumber(d, "gust_tau_s", dc.gust_tau_s, dw);
-  dc.gimbal_pitch_deg = GetNumber(d, "gimbal_pitch_deg", dc.gimbal_pitch_deg, dw);
+  // The camera mount angle is one key for real and simulated drones; the
+  // simulated one looks 30 degrees down unless the configuration says.
+  dc.gimbal_pitch_deg = GetNumber(GetSection(config, "vehicle", ""), "gimbal_pitch_deg",
+                                  dc.gimbal_pitch_deg, "vehicle");
   dc.start_alt_m = GetNumber(d, "start_alt_m", dc.start_alt_m, dw);
   dc.start_distance_m = GetNumber(d, "start_distance_m", dc.start_distance_m, dw);
   if (!(dc.tau_s > 0 && dc.max_accel_mps2 > 0 && dc.endurance_s > 0 && dc.gust_tau_s > 0)) {
     throw Error(dw + ": tau_s, max_accel_mps2, endurance_s and gust_tau_s must be positive");
   }
   if (!(dc.gimbal_pitch_deg <= 0 && dc.gimbal_pitch_deg >= -90)) {
-    throw Error(dw + ".gimbal_pitch_deg: must be in [-90, 0]");
+    throw Error("vehicle.gimbal_pitch_deg: must be in [-90, 0]");
   }
 
   const Json& b = GetSection(s, "behaviour", "sim");

@@ -23,11 +23,9 @@ MavlinkVehicleConfig MavlinkVehicleFromConfig(const Json& config) {
     throw Error("vehicle.setpoint_hz: must be 10..100 (autopilots need >= 10 Hz)");
   }
   c.setpoint_timeout_s = GetNumber(s, "setpoint_timeout_s", c.setpoint_timeout_s, w);
-  c.heartbeat_timeout_s =
-      GetNumber(s, "heartbeat_timeout_s",
-                GetNumber(GetSection(config, "safety", ""), "heartbeat_timeout_s",
-                          c.heartbeat_timeout_s, "safety"),
-                w);
+  // One key for the link timeout: the safety layer's.
+  c.heartbeat_timeout_s = GetNumber(GetSection(config, "safety", ""), "heartbeat_timeout_s",
+                                    c.heartbeat_timeout_s, "safety");
   c.command_timeout_s = GetNumber(s, "command_timeout_s", c.command_timeout_s, w);
   c.takeoff_climb_mps = GetNumber(s, "takeoff_climb_mps", c.takeoff_climb_mps, w);
   c.frame = GetString(s, "frame", c.frame, w);
