@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
       "individual re-identification (detect, orient, approach, capture)."};
   app.require_subcommand(1);
   app.set_version_flag("--version", "doac 0.1.0");
+  app.set_help_all_flag("--help-all", "Print the help of every command");
   for (auto& [name, setup] : doac::app::Registry()) setup(app);
   // The first word names the command. CLI11 would answer a wrong one with "A
   // subcommand is required" (or, with --help, the top-level help and exit 0).

@@ -786,15 +786,6 @@ std::string YamlValue(const Json& v, const ConfigKey& key) {
   return YamlFlow(v);
 }
 
-std::string Unit(const ConfigKey& k) {
-  std::string info;
-  if (k.type == ConfigType::kNumber || k.type == ConfigType::kInt) {
-    info = k.range.ToString();
-    if (!k.unit.empty()) info = k.unit + (info.empty() ? "" : ", " + info);
-  }
-  return info;
-}
-
 std::string KeyLine(const std::string& indent, const std::string& name, const std::string& value,
                     const std::string& comment) {
   std::string line = indent + name + ": " + value;
@@ -1055,8 +1046,8 @@ std::string ConfigMarkdown() {
       }
     }
   }
-  md += "Keys that moved:\n\n";
-  for (const Moved& m : TheSchema().moved) md += "- `" + m.path + "` " + m.hint + ".\n";
+  md += "Keys that moved (refused with this hint):\n\n";
+  for (const Moved& m : TheSchema().moved) md += "- " + m.path + " " + m.hint + ".\n";
   return md;
 }
 
