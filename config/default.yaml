@@ -9,7 +9,7 @@
 camera:
   width: 3840                     # native image width (frames of another width are scaled); px in [1, 65536]
   height: 2160                    # native image height; px in [1, 65536]
-  hfov_deg: 69.0                  # horizontal field of view; focal px = width/2 / tan(hfov/2); doac sim: 30 unless set; deg in (1, 179)
+  # hfov_deg: 69.0                # horizontal field of view; focal px = width/2 / tan(hfov/2); deg in (1, 179); doac sim: 30.0
 
 # What every mission profile shares. The profile itself is chosen on the command line
 # (--profile for fly and replay, --policy for sim).
@@ -167,7 +167,7 @@ vehicle:
   command_timeout_s: 1.5          # wait for COMMAND_ACK (three attempts); s in (0, 60]
   takeoff_climb_mps: 1.0          # PX4: offboard climb speed for --takeoff; m/s in (0, 10]
   frame: body_offset_ned          # MAVLink frame of velocity setpoints
-  gimbal_pitch_deg: -90.0         # camera mount angle (0 horizon, -90 nadir): set it to yours; doac sim: -30 unless set; deg in [-90, 0]
+  # gimbal_pitch_deg: -90.0       # camera mount angle (0 horizon, -90 nadir): set it to yours; deg in [-90, 0]; doac sim: -30.0
 
 # Closed-loop simulator (doac sim, sim-vehicle, fly --vehicle sim; docs/simulator.md).
 # Scenarios overlay this section.

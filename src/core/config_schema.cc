@@ -113,8 +113,10 @@ Schema Build() {
   key(Int("camera.width", 3840, In(1, 65536), kPx,
           "native image width (frames of another width are scaled)"));
   key(Int("camera.height", 2160, In(1, 65536), kPx, "native image height"));
-  key(Num("camera.hfov_deg", 69, ConfigRange{1, 179, true, true}, kDeg,
-          "horizontal field of view; focal px = width/2 / tan(hfov/2); doac sim: 30 unless set"));
+  ConfigKey hfov = Num("camera.hfov_deg", 69, ConfigRange{1, 179, true, true}, kDeg,
+                       "horizontal field of view; focal px = width/2 / tan(hfov/2)");
+  hfov.sim_value = 30.0;  // a zoom lens: see docs/simulator.md
+  key(hfov);
 
   sec("mission",
       "What every mission profile shares. The profile itself is chosen on the "
@@ -370,8 +372,10 @@ Schema Build() {
           "PX4: offboard climb speed for --takeoff"));
   key(Str("vehicle.frame", "body_offset_ned", {"body_offset_ned", "body_ned"},
           "MAVLink frame of velocity setpoints"));
-  key(Num("vehicle.gimbal_pitch_deg", -90, In(-90, 0), kDeg,
-          "camera mount angle (0 horizon, -90 nadir): set it to yours; doac sim: -30 unless set"));
+  ConfigKey gimbal = Num("vehicle.gimbal_pitch_deg", -90, In(-90, 0), kDeg,
+                         "camera mount angle (0 horizon, -90 nadir): set it to yours");
+  gimbal.sim_value = -30.0;
+  key(gimbal);
 
   sec("sim",
       "Closed-loop simulator (doac sim, sim-vehicle, fly --vehicle sim; "
@@ -947,6 +951,9 @@ std::string DefaultConfigYaml() {
     for (const ConfigKey* k : KeysIn(s.path)) {
       if (k->value.is_null()) {
         y += Indent(depth + 1) + "# " + Last(k->path) + ": " + KeyComment(*k) + "\n";
+      } else if (!k->sim_value.is_null()) {
+        y += KeyLine(Indent(depth + 1), "# " + Last(k->path), YamlValue(k->value, *k),
+                     KeyComment(*k) + "; doac sim: " + YamlValue(k->sim_value, *k));
       } else {
         y += KeyLine(Indent(depth + 1), Last(k->path), YamlValue(k->value, *k), KeyComment(*k));
       }
@@ -1007,7 +1014,8 @@ std::string ConfigMarkdown() {
         if (k->type != ConfigType::kNumber && k->type != ConfigType::kInt && k->choices.empty()) {
           allowed = "";
         }
-        const std::string def = k->value.is_null() ? "" : "`" + YamlValue(k->value, *k) + "`";
+        std::string def = k->value.is_null() ? "" : "`" + YamlValue(k->value, *k) + "`";
+        if (!k->sim_value.is_null()) def += " (doac sim: `" + YamlValue(k->sim_value, *k) + "`)";
         md += "| `" + name + "` | " + type_name(*k) + " | " + cell(def) + " | " + cell(allowed) +
               " | " + cell(k->unit) + " | " + cell(k->doc) + " |\n";
       };

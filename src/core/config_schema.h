@@ -59,6 +59,10 @@ struct ConfigKey {
   std::vector<std::string> choices;  // kString / kStringList: allowed values; kInt: "1", "-1"
   std::string unit;                  // "m/s", "px", ... ("" for none)
   std::string doc;                   // one line
+  // The simulator's default where it differs (null: the same). Such keys are
+  // written commented out in config/default.yaml, so that the file means the
+  // same to doac sim as to doac fly.
+  Json sim_value;
 };
 
 // A section (a mapping of keys): "mission.orbit", "species.*".
@@ -78,7 +82,7 @@ const ConfigKey* FindConfigKey(const std::string& path);
 bool IsConfigPath(const std::string& path);
 
 // The built-in defaults as a configuration tree: every key with a default,
-// plus the built-in species.
+// plus the built-in species (real-drone defaults; see ConfigKey::sim_value).
 Json DefaultConfig();
 // The same as commented YAML: config/default.yaml is exactly this text.
 std::string DefaultConfigYaml();

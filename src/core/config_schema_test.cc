@@ -156,8 +156,15 @@ TEST(ConfigSchemaTest, DefaultsPassTheirOwnChecksAndReadBack) {
   const Json d = DefaultConfig();
   EXPECT_EQ(ErrorOf([&] { CheckConfigLayer(d, "defaults"); }), "");
   EXPECT_EQ(ErrorOf([&] { CheckConfigRelations(d); }), "");
+  // The file leaves out (comments) keys whose default differs in doac sim.
+  Json real_only = d;
+  for (const ConfigKey& k : ConfigKeys()) {
+    if (k.sim_value.is_null()) continue;
+    const size_t dot = k.path.rfind('.');
+    real_only[k.path.substr(0, dot)].erase(k.path.substr(dot + 1));
+  }
   const Json y = ParseConfigText(DefaultConfigYaml(), "dump");
-  EXPECT_EQ(y, d);
+  EXPECT_EQ(y, real_only);
 }
 
 TEST(ConfigSchemaTest, EveryKeyHasDocAndAValidDefault) {

@@ -13,6 +13,11 @@ namespace {
 
 bool Exists(const std::string& path) { return static_cast<bool>(std::ifstream(path)); }
 
+// Crop sides a pose model may ask for: at least one ViT patch, at most a
+// size whose probe tensor still fits in memory comfortably.
+constexpr int kMinInputSize = 14;
+constexpr int kMaxInputSize = 4096;
+
 // doac.json inside the model, else <path>.json, else <path minus extension>.json.
 PoseModelInfo ReadPoseMeta(const std::string& path, const std::string& embedded) {
   if (!embedded.empty()) return ParsePoseMeta(embedded, path + ": doac.json");
@@ -33,6 +38,13 @@ class TorchScriptPoseBackend : public PoseBackend {
     std::unordered_map<std::string, std::string> extra = {{"doac.json", ""}};
     torch::jit::Module m = LoadScriptModule(path, rt, &extra);
     info_ = ReadPoseMeta(path, extra["doac.json"]);
+    // A crop smaller than one 14-pixel ViT patch makes libtorch crash, not
+    // throw; refuse it here, as the native path does.
+    if (info_.input_size < kMinInputSize || info_.input_size > kMaxInputSize) {
+      throw Error(path + ": doac.json \"input_size\" " + std::to_string(info_.input_size) +
+                  " is outside [" + std::to_string(kMinInputSize) + ", " +
+                  std::to_string(kMaxInputSize) + "] px");
+    }
     module_ = PrepareOrKeep(std::move(m), rt, path);
     const int s = info_.input_size;
     const torch::Tensor x =
