@@ -102,17 +102,6 @@ if(DOAC_BUILD_TESTS)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/mavlink_interop/run.sh $<TARGET_FILE:doac>
                    ${CMAKE_CURRENT_BINARY_DIR}/mavlink_interop)
   set_tests_properties(mavlink_interop PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
-
-  # The command line as a user meets it, and the docs check (tests/cli):
-  # they run the built doac.
-  file(GLOB DOAC_CLI_TEST_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/*.cc)
-  add_executable(doac_cli_test ${DOAC_CLI_TEST_SRCS})
-  target_link_libraries(doac_cli_test PRIVATE doac_core GTest::gtest GTest::gtest_main)
-  target_compile_definitions(doac_cli_test PRIVATE
-    DOAC_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}" DOAC_BIN="$<TARGET_FILE:doac>")
-  add_dependencies(doac_cli_test doac)
-  gtest_discover_tests(doac_cli_test DISCOVERY_TIMEOUT 120
-    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endif()
 
 if(DOAC_BUILD_BENCH)
@@ -126,4 +115,17 @@ if(DOAC_BUILD_BENCH)
                             doac_mission doac_core benchmark::benchmark ${TORCH_LIBRARIES})
     endforeach()
   endif()
+endif()
+
+# The command line as a user meets it, and the docs check (tests/cli): they
+# run the built doac.
+if(DOAC_BUILD_TESTS)
+  file(GLOB DOAC_CLI_TEST_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/*.cc)
+  add_executable(doac_cli_test ${DOAC_CLI_TEST_SRCS})
+  target_link_libraries(doac_cli_test PRIVATE doac_core GTest::gtest GTest::gtest_main)
+  target_compile_definitions(doac_cli_test PRIVATE
+    DOAC_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}" DOAC_BIN="$<TARGET_FILE:doac>")
+  add_dependencies(doac_cli_test doac)
+  gtest_discover_tests(doac_cli_test DISCOVERY_TIMEOUT 120
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endif()
