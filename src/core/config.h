@@ -1,12 +1,15 @@
 // doac's configuration: one YAML (or JSON) document, held as a JSON tree.
 // Each module reads its own section with typed getters and built-in defaults
 // (see mission/, vehicle/safety.h, sim/), so a missing key means "default"
-// and a key of the wrong type is a clear error naming it.
+// and a key of the wrong type is a clear error naming it. Every key is
+// declared once in core/config_schema.h, which the commands check a file and
+// each --set against before anything runs.
 //
 //   camera:   {width: 3840, height: 2160, hfov_deg: 69}
-//   mission:  {profile: orbit, ...}
+//   mission:  {species: zebra, orbit: {...}, ...}
 //   safety:   {max_speed_mps: 5, ...}
 //   species:  {zebra: {body_length_m: 2.5, ...}, giraffe: {...}}
+//   vehicle:  {sysid: 255, ...}
 //   sim:      {...}
 #ifndef DOAC_CORE_CONFIG_H_
 #define DOAC_CORE_CONFIG_H_
@@ -20,7 +23,9 @@ namespace doac {
 using Json = nlohmann::json;
 
 // Reads a YAML or JSON file into a JSON tree. Throws doac::Error naming the
-// file (and line, for YAML syntax errors).
+// file (and line, for YAML syntax errors) when it is missing, not a regular
+// file, malformed, or nests deeper than 64 levels or holds more than a million
+// values (recursive or exploding YAML aliases).
 Json LoadConfigFile(const std::string& path);
 
 // Parses YAML text (JSON is YAML too). `origin` names the text in errors.
