@@ -68,6 +68,7 @@ endfunction()
 doac_library(doac_core src/core yaml-cpp nlohmann_json::nlohmann_json Eigen3::Eigen
              Threads::Threads)
 doac_library(doac_mavlink src/mavlink doac_core)
+doac_library(doac_arsdk src/arsdk doac_core)
 doac_library(doac_tracking src/tracking doac_core)
 doac_library(doac_mission src/mission doac_tracking doac_core)
 doac_library(doac_media src/media doac_core ${OpenCV_LIBS} PkgConfig::EXIV2)
@@ -75,12 +76,24 @@ doac_library(doac_perception src/perception doac_core ${OpenCV_LIBS})
 target_link_libraries(doac_perception PRIVATE ${TORCH_LIBRARIES})
 target_precompile_headers(doac_perception PRIVATE <torch/script.h>)
 doac_library(doac_sim src/sim doac_mission doac_media doac_core ${OpenCV_LIBS})
-doac_library(doac_vehicle src/vehicle doac_sim doac_mavlink doac_core)
+doac_library(doac_vehicle src/vehicle doac_mavlink doac_core)
+# The simulator behind doac's vehicle interfaces (SimVehicle, SimAutopilot,
+# simulated plants); the production vehicle library above never links it.
+doac_library(doac_simlink src/simlink doac_sim doac_vehicle doac_mavlink doac_core)
+# Its MAVLink tests fly the vehicle against the simulated autopilot.
+if(TARGET doac_vehicle_test)
+  target_link_libraries(doac_vehicle_test PRIVATE doac_simlink)
+endif()
+target_link_libraries(doac_vehicle PUBLIC doac_arsdk)
+target_link_libraries(doac_simlink PUBLIC doac_arsdk)
 doac_library(doac_train src/train doac_perception doac_core ${OpenCV_LIBS})
 target_link_libraries(doac_train PRIVATE ${TORCH_LIBRARIES})
 target_precompile_headers(doac_train REUSE_FROM doac_perception)
-doac_library(doac_eval src/eval doac_vehicle doac_sim doac_mission doac_media doac_perception
-             doac_core)
+# The one mission loop (replay, simulation, SITL, live flight).
+doac_library(doac_run src/run doac_simlink doac_vehicle doac_sim doac_mission doac_media
+             doac_perception doac_core)
+doac_library(doac_eval src/eval doac_run doac_simlink doac_vehicle doac_sim doac_mission
+             doac_media doac_perception doac_core)
 
 # Tests in perception/train build TorchScript fixtures, so they see torch too.
 foreach(t doac_perception_test doac_train_test)
@@ -89,12 +102,17 @@ foreach(t doac_perception_test doac_train_test)
   endif()
 endforeach()
 
+# Video archives on a cluster: `doac batch` (docs/batch.md).
+doac_library(doac_batch src/batch doac_eval doac_perception doac_media doac_core)
+
 # The one CLI: every apps/doac/*.cc registers its own subcommand.
 file(GLOB DOAC_APP_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/doac/*.cc)
 add_executable(doac ${DOAC_APP_SRCS})
-target_link_libraries(doac PRIVATE doac_eval doac_train doac_vehicle doac_perception
+target_link_libraries(doac PRIVATE doac_eval doac_run doac_simlink doac_train doac_vehicle doac_perception
                       doac_media doac_sim doac_mission doac_mavlink doac_core
                       CLI11::CLI11 ${TORCH_LIBRARIES})
+target_link_libraries(doac PRIVATE doac_batch)
+target_link_libraries(doac PRIVATE doac_simlink doac_arsdk)
 
 # MAVLink interoperability with node-mavlink (npm, pinned); skipped (77) without node/npm.
 if(DOAC_BUILD_TESTS)
@@ -102,6 +120,20 @@ if(DOAC_BUILD_TESTS)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/mavlink_interop/run.sh $<TARGET_FILE:doac>
                    ${CMAKE_CURRENT_BINARY_DIR}/mavlink_interop)
   set_tests_properties(mavlink_interop PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # `doac batch` on a real one-node Slurm it starts itself (never skipped).
+  add_test(NAME slurm_batch
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/slurm/run.sh $<TARGET_FILE:doac>
+                   ${CMAKE_CURRENT_BINARY_DIR}/slurm_batch)
+  set_tests_properties(slurm_batch PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
+endif()
+
+# ARSDK (Parrot Anafi) interoperability with node-bebop (npm, pinned); skipped (77) without
+# node/npm.
+if(DOAC_BUILD_TESTS)
+  add_test(NAME arsdk_interop
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/arsdk_interop/run.sh $<TARGET_FILE:doac>
+                   ${CMAKE_CURRENT_BINARY_DIR}/arsdk_interop)
+  set_tests_properties(arsdk_interop PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
 
 if(DOAC_BUILD_BENCH)

@@ -169,6 +169,23 @@ vehicle:
   frame: body_offset_ned          # MAVLink frame of velocity setpoints
   # gimbal_pitch_deg: -90.0       # camera mount angle (0 horizon, -90 nadir): set it to yours; deg in [-90, 0]; doac sim: -30.0
 
+  # A Parrot Anafi over ARSDK (doac fly --vehicle anafi:HOST; docs/flight.md). Its link
+  # timeout is safety.heartbeat_timeout_s, its camera mount vehicle.gimbal_pitch_deg.
+  anafi:
+    controller_name: doac         # controller name shown by the drone
+    d2c_port: 0                   # doac's UDP receive port (0: any free); in [0, 65535]
+    pcmd_hz: 20.0                 # PCMD stream rate; Hz in [10, 50]
+    setpoint_timeout_s: 0.5       # older setpoints become a zero PCMD; s in (0, 10]
+    connect_timeout_s: 5.0        # discovery, and waiting for the settings; s in (0, 300]
+    takeoff_timeout_s: 30.0       # TakeOff until hovering at --takeoff; s in (0, 600]
+    command_timeout_s: 3.0        # Landing / NavigateHome until the drone reports it; s in (0, 300]
+    drag_per_s: 0.45              # airframe drag of the tilt-to-speed model (0.45: ~15 m/s at 35 deg); 1/s in (0, 10]
+    max_tilt_deg: 0.0             # > 0: set on the drone at connection; 0 keeps the drone's own; deg in [0, 90]
+    max_vertical_speed_mps: 0.0   # > 0: set on the drone at connection; 0 keeps the drone's own; m/s in [0, 20]
+    max_rotation_speed_dps: 0.0   # > 0: set on the drone at connection; 0 keeps the drone's own; deg/s in [0, 360]
+    ack_timeout_s: 0.15           # resend an unacknowledged frame after this long; s in (0, 10]
+    max_retries: 5                # resends before giving a frame up (the emergency buffer: forever); in [0, 1000]
+
 # Closed-loop simulator (doac sim, sim-vehicle, fly --vehicle sim; docs/simulator.md).
 # Scenarios overlay this section.
 sim:

@@ -17,7 +17,7 @@
 #include "apps/doac/flag_checks.h"
 #include "core/config.h"
 #include "core/error.h"
-#include "eval/fly.h"
+#include "run/fly.h"
 
 namespace doac::app {
 namespace {

@@ -1,6 +1,7 @@
 // `doac sim`: fly missions in the closed-loop simulator. With no flags it
 // flies one `orbit` mission over the `herd` scenario and writes captures,
 // events.csv, trajectory.png and report.md/html into out/sim.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -11,8 +12,10 @@
 #include "apps/doac/command.h"
 #include "apps/doac/config_flags.h"
 #include "apps/doac/flag_checks.h"
+#include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/error.h"
+#include "eval/arsdk_mission.h"
 #include "eval/montecarlo.h"
 #include "eval/report.h"
 #include "eval/sim_mission.h"
@@ -41,11 +44,26 @@ struct SimArgs {
 };
 
 void Run(const SimArgs& a) {
-  const bool mavlink = a.link == "mavlink";
-  if (!mavlink && a.link != "inproc")
-    throw Error("--link " + a.link + ": expected inproc or mavlink");
+  const bool mavlink = a.link == "mavlink", arsdk = a.link == "arsdk";
+  if (!mavlink && !arsdk && a.link != "inproc")
+    throw Error("--link " + a.link + ": expected inproc, mavlink or arsdk");
+  // Over a real link (MAVLink, or ARSDK as a Parrot Anafi): one episode at a time.
+  auto linked = [&](const SimEpisodeSpec& spec) {
+    return arsdk ? RunArsdkMission(spec) : RunSitlMission(spec);
+  };
   if (a.episodes < 1) throw Error("--episodes: must be >= 1");
+  if (!a.compare && std::find(kPolicies.begin(), kPolicies.end(), a.policy) == kPolicies.end()) {
+    throw Error("--policy " + a.policy +
+                ": unknown policy (expected hover, track, paper or orbit)");
+  }
   if (a.jobs < 1) throw Error("--jobs: must be >= 1");
+  if (!a.no_outputs) {
+    const int stale = RemoveStaleTemps(a.out);  // left by a sim that died mid-write
+    if (stale > 0) {
+      std::fprintf(stderr, "--out %s: removed %d temp files left by processes that died\n",
+                   a.out.c_str(), stale);
+    }
+  }
   const Json base = a.config.empty() ? Json::object() : LoadConfigFile(a.config);
   std::vector<std::string> sets = a.sets;
   if (a.duration > 0)
@@ -60,10 +78,10 @@ void Run(const SimArgs& a) {
   for (const std::string& p : policies) {
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<SimEpisodeMetrics> eps;
-    if (mavlink) {
+    if (mavlink || arsdk) {
       // Every setpoint crosses a real UDP socket; one episode at a time.
       for (int i = 0; i < a.episodes; ++i) {
-        eps.push_back(RunSitlMission({cfg, p, a.seed + static_cast<uint64_t>(i), ""}).metrics);
+        eps.push_back(linked({cfg, p, a.seed + static_cast<uint64_t>(i), ""}).metrics);
       }
     } else {
       eps = RunMonteCarlo(cfg, p, a.seed, a.episodes, a.jobs);
@@ -75,7 +93,7 @@ void Run(const SimArgs& a) {
       // The first seed again, now drawing: identical physics, plus files.
       const std::string dir = a.compare ? a.out + "/" + p : a.out;
       const SimEpisodeSpec spec{cfg, p, a.seed, dir};
-      shown.push_back(mavlink ? RunSitlMission(spec) : RunSimEpisode(spec));
+      shown.push_back(mavlink || arsdk ? linked(spec) : RunSimEpisode(spec));
     }
   }
   if (!a.no_outputs) {
@@ -132,7 +150,8 @@ void Setup(CLI::App& app) {
   sub->add_flag("--compare", a->compare, "run hover, track, paper and orbit on the same seeds");
   sub->add_option("--duration", a->duration, "flight seconds per episode (sim.duration_s)")
       ->check(Within(0.001, 86400));
-  sub->add_option("--link", a->link, "inproc (default) or mavlink")->capture_default_str();
+  sub->add_option("--link", a->link, "inproc (default), mavlink or arsdk (as a Parrot Anafi)")
+      ->capture_default_str();
   sub->add_flag("--no-outputs", a->no_outputs, "headless: metrics only, no files");
   sub->callback([a] { Run(*a); });
 }

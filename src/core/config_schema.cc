@@ -377,6 +377,34 @@ Schema Build() {
   gimbal.sim_value = -30.0;
   key(gimbal);
 
+  sec("vehicle.anafi",
+      "A Parrot Anafi over ARSDK (doac fly --vehicle anafi:HOST; "
+      "docs/flight.md). Its link timeout is safety.heartbeat_timeout_s, its "
+      "camera mount vehicle.gimbal_pitch_deg.");
+  key(Str("vehicle.anafi.controller_name", "doac", {}, "controller name shown by the drone"));
+  key(Int("vehicle.anafi.d2c_port", 0, In(0, 65535), "", "doac's UDP receive port (0: any free)"));
+  key(Num("vehicle.anafi.pcmd_hz", 20, In(10, 50), "Hz", "PCMD stream rate"));
+  key(Num("vehicle.anafi.setpoint_timeout_s", 0.5, Above(0, 10), kS,
+          "older setpoints become a zero PCMD"));
+  key(Num("vehicle.anafi.connect_timeout_s", 5, Above(0, 300), kS,
+          "discovery, and waiting for the settings"));
+  key(Num("vehicle.anafi.takeoff_timeout_s", 30, Above(0, 600), kS,
+          "TakeOff until hovering at --takeoff"));
+  key(Num("vehicle.anafi.command_timeout_s", 3, Above(0, 300), kS,
+          "Landing / NavigateHome until the drone reports it"));
+  key(Num("vehicle.anafi.drag_per_s", 0.45, Above(0, 10), "1/s",
+          "airframe drag of the tilt-to-speed model (0.45: ~15 m/s at 35 deg)"));
+  key(Num("vehicle.anafi.max_tilt_deg", 0, In(0, 90), kDeg,
+          "> 0: set on the drone at connection; 0 keeps the drone's own"));
+  key(Num("vehicle.anafi.max_vertical_speed_mps", 0, In(0, 20), kMps,
+          "> 0: set on the drone at connection; 0 keeps the drone's own"));
+  key(Num("vehicle.anafi.max_rotation_speed_dps", 0, In(0, 360), "deg/s",
+          "> 0: set on the drone at connection; 0 keeps the drone's own"));
+  key(Num("vehicle.anafi.ack_timeout_s", 0.15, Above(0, 10), kS,
+          "resend an unacknowledged frame after this long"));
+  key(Int("vehicle.anafi.max_retries", 5, In(0, 1000), "",
+          "resends before giving a frame up (the emergency buffer: forever)"));
+
   sec("sim",
       "Closed-loop simulator (doac sim, sim-vehicle, fly --vehicle sim; "
       "docs/simulator.md). Scenarios overlay this section.");
@@ -491,6 +519,8 @@ Schema Build() {
        "or --policy (sim)"},
       {"vehicle.heartbeat_timeout_s", "is now safety.heartbeat_timeout_s"},
       {"sim.drone.gimbal_pitch_deg", "is now vehicle.gimbal_pitch_deg"},
+      {"vehicle.anafi.link_timeout_s", "is now safety.heartbeat_timeout_s"},
+      {"vehicle.anafi.gimbal_pitch_deg", "is now vehicle.gimbal_pitch_deg"},
   };
   return s;
 }

@@ -93,6 +93,29 @@ bool KnownKey(const std::string& written) {
   return false;
 }
 
+// A dotted name in a code span that is not a key: a misspelt key when a part
+// of it below its section exists (mission.orbit.standof_m) or a key is close
+// to it (safety.max_sped_mps); else some other dotted name (camera.take_photo).
+bool MeantAsKey(const std::string& written) {
+  const std::string k = Normalise(written);
+  std::vector<std::string> parts;
+  for (size_t start = 0;;) {
+    const size_t dot = k.find('.', start);
+    parts.push_back(k.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  std::string prefix = parts[0];
+  for (size_t i = 1; i + 1 < parts.size(); ++i) {
+    prefix += "." + parts[i];
+    if (IsConfigPath(prefix)) return true;
+  }
+  std::vector<std::string> known;
+  for (const ConfigKey& c : ConfigKeys()) known.push_back(c.path);
+  for (const ConfigSection& s : ConfigSections()) known.push_back(s.path);
+  return !ClosestName(k, known).empty();
+}
+
 }  // namespace
 
 std::map<std::string, std::string> SplitHelpAll(const std::string& help_all) {
@@ -184,7 +207,7 @@ DocScan ScanMarkdown(const std::string& file, const std::string& text) {
       }
       static const std::regex set_re(R"(--set[ =]([A-Za-z0-9_.<>*\[\]-]+)=)");
       if (span.find("doac ") == std::string::npos && std::regex_search(span, m, set_re)) {
-        out.keys.push_back({file, lineno, m[1]});
+        out.keys.push_back({file, lineno, m[1], true});
       }
       b = raw.find('`', e + 1);
     }
@@ -220,7 +243,7 @@ std::vector<std::string> CheckDocs(const std::vector<std::string>& files,
       }
     }
     for (const DocKey& k : scan.keys) {
-      if (!KnownKey(k.key)) {
+      if (!KnownKey(k.key) && (k.from_set || MeantAsKey(k.key))) {
         problems.push_back(k.file + ":" + std::to_string(k.line) + ": " + k.key +
                            ": no such configuration key");
       }

@@ -30,6 +30,10 @@ struct DocKey {
   std::string file;
   int line = 0;
   std::string key;  // as written, e.g. "species.<name>.surfaces"
+  // From a --set: surely meant as a key. Else (a code span such as
+  // `camera.take_photo`, an ARSDK message) it counts as a key only when part
+  // of it below the section exists or a key of that name is close.
+  bool from_set = false;
 };
 
 struct DocScan {
