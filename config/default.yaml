@@ -92,6 +92,22 @@ mission:
     tilt_margin: 0.05             # front/back: neighbour-pose probability margin that picks the side; in [0, 1]
     motion_min_bl_s: 0.2          # front/back: else orbit the way the animal walks, if this fast; body lengths/s in [0, 100]
     default_direction: 1          # front/back with no clue: +1 orbit right first, -1 left; in [-1, 1]
+    edge_margin_frac: 0.03        # framing: a capture needs the box this share of the shorter frame side clear of every edge; in [0, 0.5]
+    frame_fill_max: 0.85          # back off when the box fills more of the frame's width or height; in (0, 1]
+    orbit_fill: 0.6               # circle no closer than where the animal fills this share of the frame; in (0, 1]
+    flank_frames: 5               # capture goals (species.<name>.flanks): candidate frames per flank; frames in [1, 1000]
+    flank_frame_interval_s: 0.4   # between two frames of one burst; s in [0, 3600]
+    flank_burst_s: 4.0            # a burst ends this long after its first frame; s in (0, 3600]
+
+  # Where the animal stood (ground position from the box, camera and telemetry): one-sigma
+  # errors behind the uncertainty radius.
+  position:
+    gps_sigma_m: 2.0              # the drone's horizontal position; m in [0, 1000]
+    altitude_sigma_m: 1.0         # height above the animal's ground; m in [0, 1000]
+    pitch_sigma_deg: 1.0          # gimbal pitch; deg in [0, 90]
+    heading_sigma_deg: 3.0        # compass heading; deg in [0, 180]
+    box_bottom_sigma_frac: 0.03   # box bottom, as a share of the box height; in [0, 1]
+    min_depression_deg: 3.0       # flatter rays give no position; deg in [0, 90]
 
   # Disturbance guard (orbit): hold or back off when animals flee.
   guard:
@@ -123,26 +139,81 @@ species:
     body_height_m: 1.4
     surfaces: [left, right]
     class_names: [zebra]
+    flanks: [left, right]
   giraffe:  # coat patches on flank and neck
     body_length_m: 3.5
     body_height_m: 5.0
     surfaces: [left, right]
     class_names: [giraffe]
+    flanks: [left, right]
   tiger:  # flank stripes
     body_length_m: 2.5
     body_height_m: 1.0
     surfaces: [left, right]
     class_names: [tiger]
+    flanks: [left, right]
   elephant:  # ear outlines: notches, tears
     body_length_m: 6.0
     body_height_m: 3.0
     surfaces: [front, front-left, left, right, front-right]
     class_names: [elephant]
+    flanks: []
   wild_dog:  # coat patches
     body_length_m: 1.1
     body_height_m: 0.7
     surfaces: [left, right]
     class_names: [wild_dog, "wild dog", painted]
+    flanks: [left, right]
+
+# Quality score of a capture (docs/export.md): ranks the frames of one individual and
+# flank. score = size * sharpness * pose * edge * overlap.
+capture_quality:
+  full_size_px: 500.0             # a box this big (shorter side) scores 1 on size; px in (0, 65536]
+  sharpness_half: 100.0           # Laplacian variance (crop scaled to 256 px) scoring 0.5; in (0, 1000000000]
+  edge_penalty: 0.5               # factor for a box touching the frame edge; in [0, 1]
+  edge_margin_px: 2.0             # "touching": within this of the edge; px in [0, 65536]
+
+# doac export (docs/export.md). Flags --location-id, --species, --best win.
+export:
+  location_id: ""                 # Encounter.locationID
+  frames_per_flank: 3             # best K frames per individual and flank, by quality score; frames in [1, 1000]
+  bbox_source: doac               # Encounter.mediaAssetN.bboxSource when a record names no detector
+  species_override: ""            # an entry of export.species for every capture; "" = by detector class
+
+  # Detector class name (lower case, _ for space and -) to Wildbook's names.
+  species:
+    zebra:
+      genus: Equus
+      specific_epithet: quagga
+      animal_type: zebra_plains
+    plains_zebra:
+      genus: Equus
+      specific_epithet: quagga
+      animal_type: zebra_plains
+    grevys_zebra:
+      genus: Equus
+      specific_epithet: grevyi
+      animal_type: zebra_grevys
+    giraffe:
+      genus: Giraffa
+      specific_epithet: reticulata
+      animal_type: giraffe_reticulated
+    reticulated_giraffe:
+      genus: Giraffa
+      specific_epithet: reticulata
+      animal_type: giraffe_reticulated
+    masai_giraffe:
+      genus: Giraffa
+      specific_epithet: tippelskirchi
+      animal_type: giraffe_masai
+    wild_dog:
+      genus: Lycaon
+      specific_epithet: pictus
+      animal_type: wild_dog
+    onager:
+      genus: Equus
+      specific_epithet: hemionus
+      animal_type: onager
 
 # Flight limits, enforced on every command to every vehicle (docs/flight.md).
 safety:

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <tuple>
 
 #include "core/closest_name.h"
 #include "core/error.h"
@@ -258,6 +259,32 @@ Schema Build() {
                       "front/back with no clue: +1 orbit right first, -1 left");
   dir.choices = {"1", "-1"};
   key(dir);
+  key(Num("mission.orbit.edge_margin_frac", 0.03, In(0, 0.5), "",
+          "framing: a capture needs the box this share of the shorter frame side clear of every "
+          "edge"));
+  key(Num("mission.orbit.frame_fill_max", 0.85, Above(0, 1), "",
+          "back off when the box fills more of the frame's width or height"));
+  key(Num("mission.orbit.orbit_fill", 0.6, Above(0, 1), "",
+          "circle no closer than where the animal fills this share of the frame"));
+  key(Int("mission.orbit.flank_frames", 5, In(1, 1000), "frames",
+          "capture goals (species.<name>.flanks): candidate frames per flank"));
+  key(Num("mission.orbit.flank_frame_interval_s", 0.4, In(0, 3600), kS,
+          "between two frames of one burst"));
+  key(Num("mission.orbit.flank_burst_s", 4.0, Above(0, 3600), kS,
+          "a burst ends this long after its first frame"));
+
+  sec("mission.position",
+      "Where the animal stood (ground position from the box, camera and "
+      "telemetry): one-sigma errors behind the uncertainty radius.");
+  key(Num("mission.position.gps_sigma_m", 2.0, In(0, 1000), kM, "the drone's horizontal position"));
+  key(Num("mission.position.altitude_sigma_m", 1.0, In(0, 1000), kM,
+          "height above the animal's ground"));
+  key(Num("mission.position.pitch_sigma_deg", 1.0, In(0, 90), kDeg, "gimbal pitch"));
+  key(Num("mission.position.heading_sigma_deg", 3.0, In(0, 180), kDeg, "compass heading"));
+  key(Num("mission.position.box_bottom_sigma_frac", 0.03, In(0, 1), "",
+          "box bottom, as a share of the box height"));
+  key(Num("mission.position.min_depression_deg", 3, In(0, 90), kDeg,
+          "flatter rays give no position"));
 
   sec("mission.guard", "Disturbance guard (orbit): hold or back off when animals flee.");
   key(Bool("mission.guard.enabled", true, "false turns the guard off"));
@@ -307,37 +334,83 @@ Schema Build() {
   key(List("species.*.class_names", ConfigType::kStringList, nullptr, {},
            "detector class names that mean this species (a class name containing one matches, "
            "case-insensitive)"));
+  key(List("species.*.flanks", ConfigType::kStringList, nullptr, PoseNames(),
+           "capture goals per individual: one burst per flank ([] = one picture of any surface)"));
   const Json lateral = Json::array({"left", "right"});
   s.instances.push_back({"species", "zebra",
                          Json{{"body_length_m", 2.5},
                               {"body_height_m", 1.4},
                               {"surfaces", lateral},
-                              {"class_names", {"zebra"}}},
+                              {"class_names", {"zebra"}},
+                              {"flanks", lateral}},
                          "flank stripes"});
   s.instances.push_back({"species", "giraffe",
                          Json{{"body_length_m", 3.5},
                               {"body_height_m", 5.0},
                               {"surfaces", lateral},
-                              {"class_names", {"giraffe"}}},
+                              {"class_names", {"giraffe"}},
+                              {"flanks", lateral}},
                          "coat patches on flank and neck"});
   s.instances.push_back({"species", "tiger",
                          Json{{"body_length_m", 2.5},
                               {"body_height_m", 1.0},
                               {"surfaces", lateral},
-                              {"class_names", {"tiger"}}},
+                              {"class_names", {"tiger"}},
+                              {"flanks", lateral}},
                          "flank stripes"});
   s.instances.push_back({"species", "elephant",
                          Json{{"body_length_m", 6.0},
                               {"body_height_m", 3.0},
                               {"surfaces", {"front", "front-left", "left", "right", "front-right"}},
-                              {"class_names", {"elephant"}}},
+                              {"class_names", {"elephant"}},
+                              {"flanks", Json::array()}},
                          "ear outlines: notches, tears"});
   s.instances.push_back({"species", "wild_dog",
                          Json{{"body_length_m", 1.1},
                               {"body_height_m", 0.7},
                               {"surfaces", lateral},
-                              {"class_names", {"wild_dog", "wild dog", "painted"}}},
+                              {"class_names", {"wild_dog", "wild dog", "painted"}},
+                              {"flanks", lateral}},
                          "coat patches"});
+
+  sec("capture_quality",
+      "Quality score of a capture (docs/export.md): ranks the frames of one "
+      "individual and flank. score = size * sharpness * pose * edge * overlap.");
+  key(Num("capture_quality.full_size_px", 500, Above(0, 65536), kPx,
+          "a box this big (shorter side) scores 1 on size"));
+  key(Num("capture_quality.sharpness_half", 100, Above(0, 1e9), "",
+          "Laplacian variance (crop scaled to 256 px) scoring 0.5"));
+  key(Num("capture_quality.edge_penalty", 0.5, In(0, 1), "",
+          "factor for a box touching the frame edge"));
+  key(Num("capture_quality.edge_margin_px", 2, In(0, 65536), kPx,
+          "\"touching\": within this of the edge"));
+
+  sec("export", "doac export (docs/export.md). Flags --location-id, --species, --best win.");
+  key(Str("export.location_id", "", {}, "Encounter.locationID"));
+  key(Int("export.frames_per_flank", 3, In(1, 1000), "frames",
+          "best K frames per individual and flank, by quality score"));
+  key(Str("export.bbox_source", "doac", {},
+          "Encounter.mediaAssetN.bboxSource when a record names no detector"));
+  key(Str("export.species_override", "", {},
+          "an entry of export.species for every capture; \"\" = by detector class"));
+  sec("export.species", "Detector class name (lower case, _ for space and -) to Wildbook's names.");
+  sec("export.species.*", "One class.");
+  key(Str("export.species.*.genus", nullptr, {}, "Wildbook genus"));
+  key(Str("export.species.*.specific_epithet", nullptr, {}, "Wildbook specific epithet"));
+  key(Str("export.species.*.animal_type", nullptr, {}, "Wildbook animal type"));
+  for (const auto& [cls, g, e, t] :
+       std::vector<std::tuple<const char*, const char*, const char*, const char*>>{
+           {"zebra", "Equus", "quagga", "zebra_plains"},
+           {"plains_zebra", "Equus", "quagga", "zebra_plains"},
+           {"grevys_zebra", "Equus", "grevyi", "zebra_grevys"},
+           {"giraffe", "Giraffa", "reticulata", "giraffe_reticulated"},
+           {"reticulated_giraffe", "Giraffa", "reticulata", "giraffe_reticulated"},
+           {"masai_giraffe", "Giraffa", "tippelskirchi", "giraffe_masai"},
+           {"wild_dog", "Lycaon", "pictus", "wild_dog"},
+           {"onager", "Equus", "hemionus", "onager"}}) {
+    s.instances.push_back({"export.species", cls,
+                           Json{{"genus", g}, {"specific_epithet", e}, {"animal_type", t}}, ""});
+  }
 
   sec("safety", "Flight limits, enforced on every command to every vehicle (docs/flight.md).");
   key(Num("safety.max_speed_mps", 3.0, Above(0, 50), kMps, "horizontal speed"));

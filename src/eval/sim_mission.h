@@ -23,6 +23,7 @@
 #include "core/types.h"
 #include "mission/controller.h"
 #include "run/mission_loop.h"
+#include "run/sim_source.h"
 #include "run/truth_observer.h"  // SimCapture
 #include "simlink/plant.h"
 
@@ -37,6 +38,10 @@ struct SimEpisodeSpec {
   std::string policy;  // paper, orbit, hover, track
   uint64_t seed = 1;
   std::string out_dir;  // empty: headless
+  // Called once before the mission flies, with its camera source and loop
+  // options: a front end adds observers that draw the source's exposures
+  // (the live web view) or sets the loop's stop / abort flags.
+  std::function<void(SimCameraSource*, MissionLoopOptions*)> customize = nullptr;
 };
 
 struct SimEpisodeMetrics {
@@ -56,6 +61,10 @@ struct SimEpisodeMetrics {
   int64_t safety_frames = 0;  // frames where the limiter changed the command
   double wall_seconds = 0;
   double cpu_seconds = 0;  // this thread's CPU time (immune to a busy machine)
+  // Re-identification (issue 13): individuals with a usable left / right
+  // flank / both, and the animal-position error of every capture (m).
+  int usable_left = 0, usable_right = 0, both_flanks_usable = 0;
+  std::vector<double> position_errors_m;
 };
 
 struct SimEpisodeResult {

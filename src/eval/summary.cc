@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "core/csv.h"
 #include "core/error.h"
 
 namespace doac {
@@ -26,63 +27,15 @@ std::string Quote(const std::string& s) {
   return q + "\"";
 }
 
-// One CSV record from `text` at `*pos` (RFC 4180: a quoted field may hold
-// commas, quotes and newlines). Advances *pos past the record and counts the
-// newlines it crossed in *lines. False at the end of the text.
-bool NextRecord(const std::string& text, size_t* pos, int* lines,
-                std::vector<std::string>* fields) {
-  if (*pos >= text.size()) return false;
-  fields->assign(1, std::string());
-  bool quoted = false;
-  size_t i = *pos;
-  for (; i < text.size(); ++i) {
-    const char c = text[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
-        fields->back() += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        if (c == '\n') ++*lines;
-        fields->back() += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      fields->emplace_back();
-    } else if (c == '\n') {
-      ++*lines;
-      ++i;
-      break;
-    } else if (c != '\r') {
-      fields->back() += c;
-    }
-  }
-  *pos = i;
-  return true;
-}
-
 std::string Fmt(const char* fmt, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, fmt, v);
   return buf;
 }
 
-double ParseNum(const std::string& s, const std::string& where) {
-  try {
-    size_t n = 0;
-    const double v = std::stod(s, &n);
-    if (n != s.size()) throw std::invalid_argument(s);
-    return v;
-  } catch (const std::logic_error&) {
-    throw Error(where + ": \"" + s + "\" is not a number");
-  }
-}
-
 int64_t ParseCount(const std::string& s, const std::string& where) {
   if (s.empty()) return -1;
-  const double v = ParseNum(s, where);
+  const double v = ParseCsvNumber(s, where);
   if (v < 0 || v != static_cast<double>(static_cast<int64_t>(v))) {
     throw Error(where + ": \"" + s + "\" is not a frame count");
   }
@@ -131,7 +84,7 @@ std::vector<SummaryRow> ReadSummaryCsv(const std::string& path) {
   bool header = true;
   while (true) {
     const int first_line = line;
-    if (!NextRecord(text, &pos, &line, &f)) break;
+    if (!NextCsvRecord(text, &pos, &line, &f)) break;
     const std::string where = path + ":" + std::to_string(first_line);
     if (header) {
       std::string joined;
@@ -150,11 +103,11 @@ std::vector<SummaryRow> ReadSummaryCsv(const std::string& path) {
     }
     SummaryRow r;
     r.video = f[0];
-    r.frame = static_cast<int64_t>(ParseNum(f[1], where));
+    r.frame = static_cast<int64_t>(ParseCsvNumber(f[1], where));
     r.capture_type = f[2];
-    r.bbox_w = ParseNum(f[3], where);
-    r.bbox_h = ParseNum(f[4], where);
-    r.det_conf = ParseNum(f[5], where);
+    r.bbox_w = ParseCsvNumber(f[3], where);
+    r.bbox_h = ParseCsvNumber(f[4], where);
+    r.det_conf = ParseCsvNumber(f[5], where);
     if (columns == 8) {
       r.frames_decoded = ParseCount(f[6], where);
       r.frames_expected = ParseCount(f[7], where);

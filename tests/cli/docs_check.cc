@@ -13,7 +13,7 @@ namespace doac::testing {
 namespace {
 
 const std::regex& CommandRe() {
-  static const std::regex re(R"((?:^|[\s/`(])doac ([a-z][a-z0-9-]*)((?:[^`]*)))");
+  static const std::regex re(R"((?:^|[\s/`(])doac ([a-z][a-z0-9-]*))");
   return re;
 }
 
@@ -22,9 +22,24 @@ const std::regex& FlagRe() {
   return re;
 }
 
+// The configuration's top-level sections (camera, mission, ...).
+const std::vector<std::string>& TopSections() {
+  static const std::vector<std::string> out = [] {
+    std::vector<std::string> v;
+    for (const ConfigSection& s : ConfigSections()) {
+      if (s.path.find('.') == std::string::npos) v.push_back(s.path);
+    }
+    return v;
+  }();
+  return out;
+}
+
 const std::regex& KeyRe() {
-  static const std::regex re(
-      R"(^((?:camera|mission|species|safety|vehicle|sim)(?:\.[A-Za-z0-9_<>*\[\]-]+)+)(?:$|[=: ]))");
+  static const std::regex re = [] {
+    std::string alt;
+    for (const std::string& s : TopSections()) alt += (alt.empty() ? "" : "|") + s;
+    return std::regex("^((?:" + alt + R"()(?:\.[A-Za-z0-9_<>*\[\]-]+)+)(?:$|[=: ]))");
+  }();
   return re;
 }
 
@@ -36,25 +51,35 @@ bool LooksLikeFile(const std::string& key) {
   return dot != std::string::npos && kExt.count(key.substr(dot + 1)) > 0;
 }
 
+// Every `doac WORD ...` in `text`; each one's flags run to the next one. A
+// WORD followed by ':' is a log line's prefix ("doac ui: http://..."), not a
+// command.
 void AddCommand(const std::string& file, int line, const std::string& text, DocScan* out) {
-  auto begin = std::sregex_iterator(text.begin(), text.end(), CommandRe());
-  for (auto it = begin; it != std::sregex_iterator(); ++it) {
+  std::vector<std::pair<size_t, std::smatch>> heads;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), CommandRe());
+       it != std::sregex_iterator(); ++it) {
+    heads.push_back({static_cast<size_t>(it->position(0)), *it});
+  }
+  for (size_t i = 0; i < heads.size(); ++i) {
+    const std::smatch& m = heads[i].second;
+    const size_t word_end = static_cast<size_t>(m.position(1) + m.length(1));
+    if (word_end < text.size() && text[word_end] == ':') continue;
+    const size_t end = i + 1 < heads.size() ? heads[i + 1].first : text.size();
+    const std::string rest = text.substr(word_end, end - word_end);
     DocCommand c;
     c.file = file;
     c.line = line;
-    c.command = (*it)[1];
-    const std::string rest = (*it)[2];
+    c.command = m[1];
     for (auto f = std::sregex_iterator(rest.begin(), rest.end(), FlagRe());
          f != std::sregex_iterator(); ++f) {
       c.flags.push_back((*f)[1]);
     }
     static const std::regex set_re(R"(--set[ =]([A-Za-z0-9_.<>*\[\]-]+)=)");
-    for (auto s = std::sregex_iterator(rest.begin(), rest.end(), set_re);
-         s != std::sregex_iterator(); ++s) {
-      c.keys.push_back((*s)[1]);
+    for (auto k = std::sregex_iterator(rest.begin(), rest.end(), set_re);
+         k != std::sregex_iterator(); ++k) {
+      c.keys.push_back((*k)[1]);
     }
     out->commands.push_back(c);
-    return;  // one command per line or span
   }
 }
 
@@ -75,8 +100,7 @@ std::string Normalise(std::string key) {
 // Keys whose first part is neither a section nor close to one are
 // placeholders (`--set key.path=value`, `--set k=v`).
 bool Placeholder(const std::string& written) {
-  static const std::vector<std::string> kSections = {"camera", "mission", "species",
-                                                     "safety", "vehicle", "sim"};
+  const std::vector<std::string>& kSections = TopSections();
   const std::string first = written.substr(0, written.find('.'));
   for (const std::string& s : kSections) {
     if (s == first) return false;
