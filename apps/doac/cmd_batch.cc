@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "apps/doac/command.h"
+#include "apps/doac/config_flags.h"
 #include "batch/batch.h"
 #include "core/atomic_file.h"
 #include "core/config.h"
@@ -166,8 +167,7 @@ void Setup(CLI::App& app) {
   sub->add_option("--out", a->out, "run folder (RUN)")->required();
   sub->add_option("--profile", a->profile, "mission profile: paper or orbit")
       ->capture_default_str();
-  sub->add_option("--config", a->config, "configuration file (YAML or JSON)");
-  sub->add_option("--set", a->sets, "override a setting, e.g. --set mission.paper.ratio=0.2");
+  AddConfigFlags(sub, &a->config, &a->sets);
   AddPerceptionFlags(sub, &a->perception, /*require_detector=*/true);
   sub->add_option("--every-n", a->every_n, "run the models on one frame in N (real timestamps)")
       ->capture_default_str();

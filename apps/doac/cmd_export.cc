@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "apps/doac/command.h"
+#include "apps/doac/config_flags.h"
 #include "core/config.h"
 #include "export/export.h"
 
@@ -33,8 +34,7 @@ void Setup(CLI::App& app) {
                   "an export.species entry for every capture (else by detector class)");
   sub->add_option("--best", a->best,
                   "frames kept per individual and flank (export.frames_per_flank)");
-  sub->add_option("--config", a->config, "configuration file (YAML or JSON)");
-  sub->add_option("--set", a->sets, "override a setting, e.g. --set export.location_id=Mpala");
+  AddConfigFlags(sub, &a->config, &a->sets);
   sub->callback([a] {
     const ExportFormat format = ParseExportFormat(a->to);
     Json cfg = a->config.empty() ? Json::object() : LoadConfigFile(a->config);

@@ -1,6 +1,6 @@
 // --config FILE and --set KEY=VALUE: the same two flags, with the same
 // checks, on every command that reads configuration (fly, replay, sim,
-// sim-vehicle, config).
+// sim-vehicle, batch, export, config).
 //
 //   AddConfigFlags(sub, &args->config, &args->sets);
 //

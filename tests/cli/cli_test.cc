@@ -85,7 +85,8 @@ TEST(CliTest, BadConfigurationIsRefusedBeforeAnythingRuns) {
 }
 
 TEST(CliTest, EveryCommandThatReadsConfigurationTakesConfigAndSet) {
-  const std::vector<std::string> commands = {"fly", "replay", "sim", "sim-vehicle", "config"};
+  const std::vector<std::string> commands = {"fly",   "replay", "sim",   "sim-vehicle",
+                                             "batch", "export", "config"};
   std::vector<std::string> args;
   for (const std::string& c : commands) args.push_back(c + " --help");
   const std::vector<RunResult> runs = RunDoacAll(args);
