@@ -182,3 +182,16 @@ if(DOAC_BUILD_BENCH)
     endforeach()
   endif()
 endif()
+
+# The command line as a user meets it, and the docs check (tests/cli): they
+# run the built doac.
+if(DOAC_BUILD_TESTS)
+  file(GLOB DOAC_CLI_TEST_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/*.cc)
+  add_executable(doac_cli_test ${DOAC_CLI_TEST_SRCS})
+  target_link_libraries(doac_cli_test PRIVATE doac_core GTest::gtest GTest::gtest_main)
+  target_compile_definitions(doac_cli_test PRIVATE
+    DOAC_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}" DOAC_BIN="$<TARGET_FILE:doac>")
+  add_dependencies(doac_cli_test doac)
+  gtest_discover_tests(doac_cli_test DISCOVERY_TIMEOUT 120
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endif()

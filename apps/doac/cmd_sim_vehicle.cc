@@ -14,6 +14,8 @@
 #include <thread>
 
 #include "apps/doac/command.h"
+#include "apps/doac/config_flags.h"
+#include "apps/doac/flag_checks.h"
 #include "arsdk/net.h"
 #include "core/error.h"
 #include "eval/sim_mission.h"
@@ -126,17 +128,19 @@ void Setup(CLI::App& app) {
                               "HOST:PORT: answer ARSDK discovery there, as an Anafi (:44444)");
   mav->excludes(ars);
   sub->add_option("--c2d-port", a->c2d_port, "with --arsdk: UDP port for commands (0: any free)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(Within(0, 65535));
   sub->add_option("--scenario", a->scenario, "built-in scenario or a YAML file")
       ->capture_default_str();
-  sub->add_option("--config", a->config, "configuration file (YAML or JSON)");
-  sub->add_option("--set", a->sets, "override a config key: key.path=value");
+  AddConfigFlags(sub, &a->config, &a->sets);
   sub->add_option("--autopilot", a->autopilot, "px4 or ardupilot conventions")
       ->capture_default_str();
-  sub->add_option("--seed", a->seed, "world seed")->capture_default_str();
+  sub->add_option("--seed", a->seed, "world seed")->capture_default_str()->check(Within(0, 1.8e19));
   sub->add_option("--telemetry-hz", a->telemetry_hz, "telemetry rate, 10..50")
-      ->capture_default_str();
-  sub->add_option("--duration", a->duration_s, "stop after this many seconds (0: run until ^C)");
+      ->capture_default_str()
+      ->check(Within(10, 50));
+  sub->add_option("--duration", a->duration_s, "stop after this many seconds (0: run until ^C)")
+      ->check(Within(0, 1e7));
   sub->add_flag("--on-ground", a->on_ground, "start landed and disarmed (default: hovering)");
   sub->callback([a] {
     if (a->url.empty() && a->arsdk.empty()) throw Error("sim-vehicle: give --mavlink or --arsdk");

@@ -25,10 +25,10 @@ AnafiVehicleConfig AnafiVehicleFromConfig(const Json& config) {
   c.d2c_port = GetInt(s, "d2c_port", c.d2c_port, w);
   c.pcmd_hz = GetNumber(s, "pcmd_hz", c.pcmd_hz, w);
   c.setpoint_timeout_s = GetNumber(s, "setpoint_timeout_s", c.setpoint_timeout_s, w);
-  c.link_timeout_s = GetNumber(s, "link_timeout_s",
-                               GetNumber(GetSection(config, "safety", ""), "heartbeat_timeout_s",
-                                         c.link_timeout_s, "safety"),
-                               w);
+  // One key per concept: the link timeout is the safety layer's heartbeat
+  // timeout, the camera mount the vehicle's.
+  c.link_timeout_s = GetNumber(GetSection(config, "safety", ""), "heartbeat_timeout_s",
+                               c.link_timeout_s, "safety");
   c.connect_timeout_s = GetNumber(s, "connect_timeout_s", c.connect_timeout_s, w);
   c.takeoff_timeout_s = GetNumber(s, "takeoff_timeout_s", c.takeoff_timeout_s, w);
   c.command_timeout_s = GetNumber(s, "command_timeout_s", c.command_timeout_s, w);
@@ -36,8 +36,7 @@ AnafiVehicleConfig AnafiVehicleFromConfig(const Json& config) {
   c.max_tilt_deg = GetNumber(s, "max_tilt_deg", c.max_tilt_deg, w);
   c.max_vertical_speed_mps = GetNumber(s, "max_vertical_speed_mps", c.max_vertical_speed_mps, w);
   c.max_rotation_speed_dps = GetNumber(s, "max_rotation_speed_dps", c.max_rotation_speed_dps, w);
-  c.gimbal_pitch_deg = GetNumber(
-      s, "gimbal_pitch_deg", GetNumber(v, "gimbal_pitch_deg", c.gimbal_pitch_deg, "vehicle"), w);
+  c.gimbal_pitch_deg = GetNumber(v, "gimbal_pitch_deg", c.gimbal_pitch_deg, "vehicle");
   c.link.ack_timeout_s = GetNumber(s, "ack_timeout_s", c.link.ack_timeout_s, w);
   c.link.max_retries = GetInt(s, "max_retries", c.link.max_retries, w);
   if (c.d2c_port < 0 || c.d2c_port > 65535) throw Error(w + ".d2c_port: must be 0..65535");
@@ -52,7 +51,7 @@ AnafiVehicleConfig AnafiVehicleFromConfig(const Json& config) {
     throw Error(w + ": max_* settings must be >= 0 (0 keeps the drone's own)");
   }
   if (!(c.gimbal_pitch_deg >= -90 && c.gimbal_pitch_deg <= 0)) {
-    throw Error(w + ".gimbal_pitch_deg: must be in [-90, 0]");
+    throw Error("vehicle.gimbal_pitch_deg: must be in [-90, 0]");
   }
   return c;
 }
