@@ -198,7 +198,7 @@ void Setup(CLI::App& app) {
   sub->add_option("--policy", a->policy, "hover, track, paper or orbit")->capture_default_str();
   sub->add_option("--episodes", a->episodes, "Monte Carlo episodes (seeds seed..seed+N-1)")
       ->capture_default_str()
-      ->check(Within(1, 1e7));
+      ->check(Within(1, 1e6));  // eval/montecarlo.h kMaxEpisodes
   sub->add_option("--seed", a->seed, "first seed")->capture_default_str()->check(Within(0, 1.8e19));
   AddConfigFlags(sub, &a->config, &a->sets);
   sub->add_option("--out", a->out, "output folder")->capture_default_str();

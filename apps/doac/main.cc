@@ -50,7 +50,12 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // One line naming the flag, as every other error.
+    std::string msg = e.what();
+    msg = msg.substr(0, msg.find('\n'));
+    std::fprintf(stderr, "doac: error: %s\n", msg.c_str());
+    return 2;
   } catch (const doac::Error& e) {
     std::fprintf(stderr, "doac: error: %s\n", e.what());
     return 2;

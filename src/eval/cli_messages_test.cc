@@ -54,8 +54,7 @@ TEST_F(CliMessages, SimFlagsAreNamed) {
   EXPECT_EQ(OneLine(),
             "doac: error: --policy bogus: unknown policy (expected hover, track, paper or orbit)");
   EXPECT_NE(Doac("sim --episodes 2000000000 --no-outputs"), 0);
-  EXPECT_EQ(OneLine().rfind("doac: error: --episodes 2000000000: at most 1000000 per run", 0), 0u)
-      << err_;
+  EXPECT_EQ(OneLine(), "doac: error: --episodes: 2000000000 is outside [1, 1e+06]") << err_;
 }
 
 // A file size limit makes the kernel fail writes the way a full disk does.
