@@ -36,6 +36,8 @@ enum : uint8_t {
   kResultDenied = 2,
   kResultUnsupported = 3,
   kResultFailed = 4,
+  kResultInProgress = 5,
+  kResultCancelled = 6,
   kSeverityCritical = 2,
   kSeverityWarning = 4,
   kSeverityInfo = 6,

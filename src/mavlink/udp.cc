@@ -44,14 +44,16 @@ UdpLink::UdpLink(const std::string& url, uint8_t sysid, uint8_t compid)
   local.sin_family = AF_INET;
   local.sin_addr.s_addr = htonl(INADDR_ANY);
   local.sin_port = htons(u.listen() ? static_cast<uint16_t>(u.port) : 0);
-  if (u.listen()) {
-    const int one = 1;
-    ::setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one));
-  }
+  // No SO_REUSEADDR / SO_REUSEPORT: a port is one process's, so a second
+  // doac or ground station cannot take over the vehicle's setpoints.
   if (::bind(fd_, reinterpret_cast<sockaddr*>(&local), sizeof(local)) != 0) {
-    const std::string why = std::strerror(errno);
+    const int err = errno;
     ::close(fd_);
-    throw Error(url + ": bind: " + why);
+    if (err == EADDRINUSE) {
+      throw Error(url + ": UDP port " + std::to_string(u.port) +
+                  " is already in use (another doac, ground station or autopilot)");
+    }
+    throw Error(url + ": bind: " + std::strerror(err));
   }
   socklen_t len = sizeof(local);
   ::getsockname(fd_, reinterpret_cast<sockaddr*>(&local), &len);

@@ -31,7 +31,9 @@ struct Received {
 
 class UdpLink {
  public:
-  // Opens the socket (throws doac::Error when it cannot bind / resolve).
+  // Opens the socket. Ports are exclusive: a listening port that another
+  // socket holds is refused. Throws doac::Error naming the url (and the port
+  // when it is in use) when it cannot bind or resolve.
   UdpLink(const std::string& url, uint8_t sysid, uint8_t compid);
   ~UdpLink();
   UdpLink(const UdpLink&) = delete;

@@ -1,13 +1,9 @@
-#include <chrono>
+#include "core/clock.h"
 
 #include "vehicle/vehicle.h"
 
 namespace doac {
 
-double MonotonicSeconds() {
-  using Clock = std::chrono::steady_clock;
-  static const Clock::time_point start = Clock::now();
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
+double MonotonicSeconds() { return RealClock::Default()->Now(); }
 
 }  // namespace doac

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <thread>
 
 #include "core/error.h"
 #include "vehicle/autopilot_modes.h"
@@ -67,7 +68,7 @@ MavlinkVehicle::~MavlinkVehicle() {
   mv::SetPositionTargetLocalNed sp;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    streaming = streaming_ && target_sys_ != 0;
+    streaming = stream_ == Stream::kOn && target_sys_ != 0;
     sp = Setpoint(Command{}, clock_());
   }
   if (streaming) link_->Send(sp);
@@ -118,6 +119,8 @@ void MavlinkVehicle::Handle(const mv::Received& r) {
     tel_.has_local = true;
     tel_.north_m = l->x, tel_.east_m = l->y, tel_.down_m = l->z;
     tel_.vn = l->vx, tel_.ve = l->vy, tel_.vd = l->vz;
+    // Without a global position the local frame is the only altitude.
+    if (!tel_.has_gps) tel_.alt_rel_m = -l->z;
   } else if (auto* a = std::get_if<mv::Attitude>(&r.msg)) {
     double yaw = a->yaw;  // -pi..pi; doac uses 0..2pi, clockwise from north
     if (yaw < 0) yaw += 2 * M_PI;
@@ -150,7 +153,7 @@ void MavlinkVehicle::TxLoop() {
     bool send = false;
     {
       std::lock_guard<std::mutex> lock(mu_);
-      if (streaming_ && target_sys_ != 0) {
+      if (stream_ == Stream::kOn && target_sys_ != 0) {
         // A caller that went quiet gets a hover, not its last velocity.
         sp = Setpoint(now - cmd_time_ <= cfg_.setpoint_timeout_s ? cmd_ : Command{}, now);
         send = true;
@@ -185,6 +188,7 @@ Telemetry MavlinkVehicle::GetTelemetry() {
 VehicleStatus MavlinkVehicle::GetStatus() {
   std::lock_guard<std::mutex> lock(mu_);
   VehicleStatus s = status_;
+  s.streaming = stream_ == Stream::kOn;
   s.connected = status_.last_heartbeat_s >= 0 &&
                 clock_() - status_.last_heartbeat_s <= cfg_.heartbeat_timeout_s;
   return s;
@@ -195,9 +199,12 @@ void MavlinkVehicle::SendVelocity(const Command& cmd) {
   bool send;
   {
     std::lock_guard<std::mutex> lock(mu_);
+    if (stream_ == Stream::kStopped) return;  // only StartOffboard restarts it
+    // Before any StartOffboard the first setpoint starts the stream, so a
+    // pilot can hand over by switching the autopilot to OFFBOARD / GUIDED.
+    stream_ = Stream::kOn;
     cmd_ = cmd;
     cmd_time_ = clock_();
-    streaming_ = true;
     send = target_sys_ != 0;
     sp = Setpoint(cmd, cmd_time_);
   }
@@ -205,7 +212,20 @@ void MavlinkVehicle::SendVelocity(const Command& cmd) {
   if (send && link_->Send(sp)) ++setpoints_sent_;
 }
 
-void MavlinkVehicle::Hover() { SendVelocity(Command{}); }
+VehicleResult MavlinkVehicle::StartOffboard() {
+  std::lock_guard<std::mutex> lock(mu_);
+  stream_ = Stream::kOn;
+  cmd_ = Command{};
+  cmd_time_ = clock_();
+  return VehicleResult::Ok();
+}
+
+VehicleResult MavlinkVehicle::StopOffboard() {
+  std::lock_guard<std::mutex> lock(mu_);
+  stream_ = Stream::kStopped;
+  cmd_ = Command{};
+  return VehicleResult::Ok();
+}
 
 bool MavlinkVehicle::WaitConnected(double timeout_s) {
   std::unique_lock<std::mutex> lock(mu_);
@@ -226,14 +246,66 @@ void MavlinkVehicle::SendCommand(uint16_t command, const float (&params)[7], uin
   link_->Send(c);
 }
 
-int MavlinkVehicle::CommandAndWait(uint16_t command, const float (&params)[7]) {
+namespace {
+
+std::string CommandName(uint16_t command) {
+  switch (command) {
+    case mv::kCmdNavReturnToLaunch:
+      return "NAV_RETURN_TO_LAUNCH";
+    case mv::kCmdNavLand:
+      return "NAV_LAND";
+    case mv::kCmdNavTakeoff:
+      return "NAV_TAKEOFF";
+    case mv::kCmdDoSetMode:
+      return "DO_SET_MODE";
+    case mv::kCmdComponentArmDisarm:
+      return "COMPONENT_ARM_DISARM";
+    default:
+      return "COMMAND " + std::to_string(command);
+  }
+}
+
+VehicleResult FromMavResult(uint16_t command, int result) {
+  const std::string name = CommandName(command);
+  switch (result) {
+    case mv::kResultAccepted:
+      return VehicleResult::Ok();
+    case mv::kResultTemporarilyRejected:
+      return VehicleResult::Fail(VehicleResult::kTemporarilyRejected,
+                                 name + " temporarily rejected by the autopilot");
+    case mv::kResultDenied:
+      return VehicleResult::Fail(VehicleResult::kDenied, name + " denied by the autopilot");
+    case mv::kResultUnsupported:
+      return VehicleResult::Fail(VehicleResult::kDenied, name + " unsupported by the autopilot");
+    case mv::kResultFailed:
+      return VehicleResult::Fail(VehicleResult::kDenied, name + " failed on the autopilot");
+    case mv::kResultCancelled:
+      return VehicleResult::Fail(VehicleResult::kDenied, name + " cancelled by the autopilot");
+    default:
+      return VehicleResult::Fail(VehicleResult::kDenied,
+                                 name + " answered with MAV_RESULT " + std::to_string(result));
+  }
+}
+
+}  // namespace
+
+VehicleResult MavlinkVehicle::CommandAndWait(uint16_t command, const float (&params)[7]) {
+  using SteadyClock = std::chrono::steady_clock;
+  const std::string name = CommandName(command);
   uint8_t comp;
   {
     std::lock_guard<std::mutex> lock(mu_);
+    if (target_sys_ == 0) {
+      return VehicleResult::Fail(VehicleResult::kNoLink, name + ": no vehicle heard yet");
+    }
     acks_.erase(command);
     comp = target_comp_;
   }
-  for (int attempt = 0; attempt < 3; ++attempt) {
+  const auto per_try = std::chrono::duration_cast<SteadyClock::duration>(
+      std::chrono::duration<double>(cfg_.command_timeout_s));
+  const auto cap = SteadyClock::now() + std::chrono::seconds(30);
+  bool in_progress = false;
+  for (int attempt = 0; attempt < 3 && !in_progress; ++attempt) {
     mv::CommandLong c;
     for (int i = 0; i < 7; ++i) c.param[i] = params[i];
     c.command = command;
@@ -244,77 +316,88 @@ int MavlinkVehicle::CommandAndWait(uint16_t command, const float (&params)[7]) {
     }
     c.target_component = comp;
     link_->Send(c);
+    auto deadline = SteadyClock::now() + per_try;
     std::unique_lock<std::mutex> lock(mu_);
-    if (cv_.wait_for(lock, std::chrono::duration<double>(cfg_.command_timeout_s),
-                     [&] { return acks_.count(command) > 0 || stop_; }) &&
-        acks_.count(command)) {
-      return acks_[command];
+    while (true) {
+      if (!cv_.wait_until(lock, std::min(deadline, cap),
+                          [&] { return acks_.count(command) > 0 || stop_; }) ||
+          stop_) {
+        break;  // silent: resend, unless the command is already running
+      }
+      const int result = acks_[command];
+      acks_.erase(command);
+      if (result != mv::kResultInProgress) return FromMavResult(command, result);
+      in_progress = true;  // never resend a running command; wait longer
+      deadline = SteadyClock::now() + per_try;
     }
   }
-  return -1;
+  if (in_progress) {
+    return VehicleResult::Fail(VehicleResult::kInProgress,
+                               name + " still in progress when doac stopped waiting");
+  }
+  if (!GetStatus().connected) {
+    return VehicleResult::Fail(VehicleResult::kNoLink, name + ": no answer and no heartbeat");
+  }
+  return VehicleResult::Fail(
+      VehicleResult::kTimeout,
+      name + ": no COMMAND_ACK after 3 tries of " + std::to_string(cfg_.command_timeout_s) + " s");
 }
 
-bool MavlinkVehicle::SetControlMode() {
+VehicleResult MavlinkVehicle::SetControlMode() {
   const bool ardupilot = autopilot_ == mv::kMavAutopilotArdupilot;
   float p[7] = {mv::kModeFlagCustomModeEnabled, 0, 0, 0, 0, 0, 0};
   p[1] = ardupilot ? static_cast<float>(kCopterGuided) : static_cast<float>(kPx4MainOffboard);
-  return CommandAndWait(mv::kCmdDoSetMode, p) == mv::kResultAccepted;
+  return CommandAndWait(mv::kCmdDoSetMode, p);
 }
 
-bool MavlinkVehicle::Takeoff(double alt_m) {
-  if (!WaitConnected(5.0)) return false;
+VehicleResult MavlinkVehicle::Engage() {
+  if (!WaitConnected(5.0)) {
+    return VehicleResult::Fail(VehicleResult::kNoLink, "no vehicle heartbeat within 5 s");
+  }
   // Setpoints first: PX4 only enters offboard with a live stream (> 2 Hz).
-  Hover();
+  StartOffboard();
   std::this_thread::sleep_for(std::chrono::milliseconds(600));
-  if (!SetControlMode()) return false;
+  if (VehicleResult r = SetControlMode(); !r) return r;
   if (!GetStatus().armed) {
     const float arm[7] = {1, 0, 0, 0, 0, 0, 0};
-    if (CommandAndWait(mv::kCmdComponentArmDisarm, arm) != mv::kResultAccepted) return false;
+    if (VehicleResult r = CommandAndWait(mv::kCmdComponentArmDisarm, arm); !r) return r;
   }
+  return VehicleResult::Ok();
+}
+
+VehicleResult MavlinkVehicle::BeginClimb(double alt_m) {
+  if (autopilot_ != mv::kMavAutopilotArdupilot) return VehicleResult::Ok();
+  // ArduCopter GUIDED leaves the ground only through its own take-off.
+  const float to[7] = {0, 0, 0, 0, 0, 0, static_cast<float>(alt_m)};
+  return CommandAndWait(mv::kCmdNavTakeoff, to);
+}
+
+VehicleResult MavlinkVehicle::HoldPosition() {
   const bool ardupilot = autopilot_ == mv::kMavAutopilotArdupilot;
-  if (GetTelemetry().alt_rel_m >= alt_m - 0.5) return true;
+  float p[7] = {mv::kModeFlagCustomModeEnabled, 0, 0, 0, 0, 0, 0};
   if (ardupilot) {
-    const float to[7] = {0, 0, 0, 0, 0, 0, static_cast<float>(alt_m)};
-    if (CommandAndWait(mv::kCmdNavTakeoff, to) != mv::kResultAccepted) return false;
+    p[1] = static_cast<float>(kCopterLoiter);
+  } else {
+    p[1] = static_cast<float>(kPx4MainAuto);
+    p[2] = static_cast<float>(kPx4SubAutoLoiter);
   }
-  const double deadline = MonotonicSeconds() + 10 + alt_m / cfg_.takeoff_climb_mps * 2;
-  while (MonotonicSeconds() < deadline) {
-    const double alt = GetTelemetry().alt_rel_m;
-    if (alt >= alt_m - 0.5) {
-      Hover();
-      return true;
-    }
-    if (!ardupilot) {
-      Command up;
-      up.vertical = static_cast<float>(-cfg_.takeoff_climb_mps);  // NED: negative climbs
-      SendVelocity(up);
-    } else {
-      Hover();  // keeps the stream alive; GUIDED takeoff climbs by itself
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  Hover();
-  return false;
+  VehicleResult r = CommandAndWait(mv::kCmdDoSetMode, p);
+  if (r) StopOffboard();
+  return r;
 }
 
-bool MavlinkVehicle::Land() {
+VehicleResult MavlinkVehicle::Land() {
   const float p[7] = {0, 0, 0, 0, NAN, NAN, 0};
-  const bool ok = CommandAndWait(mv::kCmdNavLand, p) == mv::kResultAccepted;
-  if (ok) {
-    std::lock_guard<std::mutex> lock(mu_);
-    streaming_ = false;
-  }
-  return ok;
+  VehicleResult r = CommandAndWait(mv::kCmdNavLand, p);
+  if (r) StopOffboard();
+  return r;
 }
 
-bool MavlinkVehicle::ReturnToLaunch() {
+VehicleResult MavlinkVehicle::ReturnToLaunch() {
   const float p[7] = {0, 0, 0, 0, 0, 0, 0};
-  const bool ok = CommandAndWait(mv::kCmdNavReturnToLaunch, p) == mv::kResultAccepted;
-  if (ok) {
-    std::lock_guard<std::mutex> lock(mu_);
-    streaming_ = false;
-  }
-  return ok;
+  VehicleResult r = CommandAndWait(mv::kCmdNavReturnToLaunch, p);
+  if (r) StopOffboard();
+  return r;
 }
 
 void MavlinkVehicle::TriggerCamera() {

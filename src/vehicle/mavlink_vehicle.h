@@ -8,9 +8,14 @@
 //   yaw-rate type mask, and streaming starts before the mode is requested
 //   (PX4 refuses offboard without it). A setpoint not refreshed by the caller
 //   for `setpoint_timeout_s` is replaced by zero velocity.
-// - Takeoff: stream, switch mode (PX4 OFFBOARD, ArduPilot GUIDED), arm, then
-//   climb (PX4: offboard climb setpoints; ArduPilot: NAV_TAKEOFF).
-// - Land / return: NAV_LAND / NAV_RETURN_TO_LAUNCH; streaming stops.
+// - Engage: stream, switch mode (PX4 OFFBOARD, ArduPilot GUIDED), arm. The
+//   climb is RunTakeoff's (PX4: offboard climb setpoints; ArduPilot:
+//   BeginClimb sends NAV_TAKEOFF).
+// - Commands: COMMAND_LONG, resent up to three times `command_timeout_s`
+//   apart; an IN_PROGRESS ack stops the resending and extends the wait by
+//   `command_timeout_s` from each progress ack (30 s at most).
+// - Land / return / hold: NAV_LAND / NAV_RETURN_TO_LAUNCH / the autopilot's
+//   loiter mode; on success streaming stops.
 // - Camera: IMAGE_START_CAPTURE (PX4, generic) or DO_DIGICAM_CONTROL (ArduPilot).
 #ifndef DOAC_VEHICLE_MAVLINK_VEHICLE_H_
 #define DOAC_VEHICLE_MAVLINK_VEHICLE_H_
@@ -58,18 +63,22 @@ class MavlinkVehicle : public Vehicle {
   Telemetry GetTelemetry() override;
   VehicleStatus GetStatus() override;
   void SendVelocity(const Command& cmd) override;
-  void Hover() override;
   void TriggerCamera() override;
-  bool Takeoff(double alt_m) override;
-  bool Land() override;
-  bool ReturnToLaunch() override;
+  VehicleResult StartOffboard() override;
+  VehicleResult StopOffboard() override;
+  VehicleResult Engage() override;
+  VehicleResult BeginClimb(double alt_m) override;
+  bool AutopilotClimbs() override { return autopilot_ == mavlink::kMavAutopilotArdupilot; }
+  VehicleResult HoldPosition() override;
+  VehicleResult Land() override;
+  VehicleResult ReturnToLaunch() override;
   double Now() override { return clock_(); }
 
   // Waits until a vehicle heartbeat arrives; false after `timeout_s`.
   bool WaitConnected(double timeout_s);
-  // Sends COMMAND_LONG and waits for its COMMAND_ACK (retrying); returns the
-  // MAV_RESULT, or -1 when nothing came back.
-  int CommandAndWait(uint16_t command, const float (&params)[7]);
+  // Sends COMMAND_LONG and waits for its COMMAND_ACK (see the conventions
+  // above): ok for ACCEPTED, the matching failure otherwise.
+  VehicleResult CommandAndWait(uint16_t command, const float (&params)[7]);
   uint64_t setpoints_sent() const { return setpoints_sent_; }
   // Messages received and handled so far (a lockstep simulation waits on it).
   uint64_t messages_received() const { return received_; }
@@ -80,7 +89,7 @@ class MavlinkVehicle : public Vehicle {
   void RxLoop();
   void TxLoop();
   void Handle(const mavlink::Received& r);
-  bool SetControlMode();
+  VehicleResult SetControlMode();
   void SendCommand(uint16_t command, const float (&params)[7], uint8_t target_comp);
   // Builds the setpoint for `c`; caller holds mu_.
   mavlink::SetPositionTargetLocalNed Setpoint(const Command& c, double now) const;
@@ -101,7 +110,8 @@ class MavlinkVehicle : public Vehicle {
   std::map<uint16_t, int> acks_;  // command -> newest result
   Command cmd_;
   double cmd_time_ = -1e9;
-  bool streaming_ = false;
+  enum class Stream { kNotStarted, kOn, kStopped };
+  Stream stream_ = Stream::kNotStarted;
   std::atomic<uint64_t> setpoints_sent_{0};
   std::atomic<uint64_t> received_{0};
 };

@@ -68,10 +68,10 @@ TEST(MavlinkVehicle, Px4RefusesOffboardWithoutSetpointStream) {
   MavlinkVehicle v(lb.url(), FastClimb());
   ASSERT_TRUE(v.WaitConnected(3.0));
   const float p[7] = {1, 6, 0, 0, 0, 0, 0};
-  EXPECT_EQ(v.CommandAndWait(mavlink::kCmdDoSetMode, p), mavlink::kResultTemporarilyRejected);
-  v.Hover();  // start the stream
+  EXPECT_EQ(v.CommandAndWait(mavlink::kCmdDoSetMode, p).code, VehicleResult::kTemporarilyRejected);
+  v.StartOffboard();
   std::this_thread::sleep_for(milliseconds(300));
-  EXPECT_EQ(v.CommandAndWait(mavlink::kCmdDoSetMode, p), mavlink::kResultAccepted);
+  EXPECT_EQ(v.CommandAndWait(mavlink::kCmdDoSetMode, p).code, VehicleResult::kOk);
 }
 
 TEST(MavlinkVehicle, ArduPilotGuidedTakeoffAndCameraTrigger) {

@@ -54,7 +54,21 @@ SafetyConfig SafetyFromConfig(const Json& config) {
     throw Error("safety.battery_action: expected return, land or hover, got \"" + c.battery_action +
                 "\"");
   }
+  c.battery_critical_frac = GetNumber(s, "battery_critical_frac", c.battery_critical_frac, kWhere);
+  if (!(c.battery_critical_frac >= 0 && c.battery_critical_frac <= c.battery_reserve_frac)) {
+    throw Error("safety.battery_critical_frac: must be within 0..safety.battery_reserve_frac (" +
+                std::to_string(c.battery_reserve_frac) + ")");
+  }
   return c;
+}
+
+bool HasAltitude(const Telemetry& t) {
+  return (t.has_gps || t.has_local) && std::isfinite(t.alt_rel_m);
+}
+
+bool HasLocalPosition(const Telemetry& t) {
+  return t.has_local && std::isfinite(t.north_m) && std::isfinite(t.east_m) &&
+         std::isfinite(t.yaw_rad);
 }
 
 std::string SafetyResult::Describe() const {
@@ -73,6 +87,9 @@ std::string SafetyResult::Describe() const {
       {kLinkLost, "link_lost"},
       {kAbort, "abort"},
       {kBatteryLow, "battery_low"},
+      {kInvalidCommand, "invalid_command"},
+      {kNoAltitude, "no_altitude"},
+      {kNoPosition, "no_position"},
   };
   std::string out;
   for (const auto& n : kNames) {
@@ -106,7 +123,7 @@ SafetyResult SafetyLimiter::Filter(const Command& desired, const SafetyInputs& i
     // A NaN command is a bug upstream; never pass it to a vehicle.
     r.cmd = Command{};
     r.hover = true;
-    r.flags |= kAbort;
+    r.flags |= kInvalidCommand;
     return r;
   }
 
@@ -126,9 +143,10 @@ SafetyResult SafetyLimiter::Filter(const Command& desired, const SafetyInputs& i
     r.flags |= kClampYaw;
   }
 
-  // Altitude band: vertical is NED (+ descends).
+  // Altitude band: vertical is NED (+ descends). Without an altitude the
+  // band cannot be kept, so no vertical motion at all.
   const double alt = in.telemetry.alt_rel_m;
-  if (std::isfinite(alt)) {
+  if (HasAltitude(in.telemetry)) {
     if (alt <= cfg_.min_alt_m && v > 0) {
       v = 0;
       r.flags |= kAltitudeFloor;
@@ -137,12 +155,16 @@ SafetyResult SafetyLimiter::Filter(const Command& desired, const SafetyInputs& i
       v = 0;
       r.flags |= kAltitudeCeiling;
     }
+  } else {
+    v = 0;
+    r.flags |= kNoAltitude;
   }
 
   // Geofence: outside or at the edge only the inward radial part survives.
   const Telemetry& t = in.telemetry;
-  if (t.has_local && std::isfinite(t.north_m) && std::isfinite(t.east_m) &&
-      std::isfinite(t.yaw_rad)) {
+  if (!HasLocalPosition(t)) {
+    r.flags |= kNoPosition;  // the fence is off: the supervisor holds on "lost position"
+  } else {
     const double r_m = std::hypot(t.north_m, t.east_m);
     if (r_m >= cfg_.geofence_radius_m && (f != 0 || l != 0)) {
       // Inward unit vector (toward home) in the body frame.

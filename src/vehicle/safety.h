@@ -25,6 +25,7 @@ struct SafetyConfig {
   double heartbeat_timeout_s = 1.5;
   double battery_reserve_frac = 0.2;      // below this: battery_action
   std::string battery_action = "return";  // "return", "land" or "hover"
+  double battery_critical_frac = 0.1;     // below this: land (FailsafeSupervisor)
 };
 // Reads section "safety" with the defaults above. Throws doac::Error.
 SafetyConfig SafetyFromConfig(const Json& config);
@@ -43,7 +44,17 @@ enum SafetyFlag : unsigned {
   kLinkLost = 1u << 8,
   kAbort = 1u << 9,
   kBatteryLow = 1u << 10,
+  kInvalidCommand = 1u << 11,  // a non-finite command (a bug upstream): hover
+  kNoAltitude = 1u << 12,      // altitude unknown: band off, vertical motion blocked
+  kNoPosition = 1u << 13,      // local position unknown: geofence off
 };
+
+// True when the telemetry carries a usable altitude above ground (the
+// altitude band, the range estimate and take-off need it).
+bool HasAltitude(const Telemetry& t);
+// True when the telemetry carries a usable local position and heading (the
+// geofence needs them).
+bool HasLocalPosition(const Telemetry& t);
 
 // What the limiter knows about the world at the time of a command.
 struct SafetyInputs {

@@ -164,7 +164,11 @@ void SimAutopilot::HandleCommand(const mv::CommandLong& c) {
     case mv::kCmdNavTakeoff: {
       if (!armed_) return Ack(c.command, mv::kResultDenied);
       if (!px4() && mode_ != Mode::kControl) return Ack(c.command, mv::kResultDenied);
-      takeoff_alt_ = std::isfinite(c.param[6]) && c.param[6] > 0 ? c.param[6] : 2.5;
+      // Non-finite, non-positive or above-ceiling altitudes are refused.
+      if (!std::isfinite(c.param[6]) || !(c.param[6] > 0) || c.param[6] > cfg_.ceiling_m) {
+        return Ack(c.command, mv::kResultDenied);
+      }
+      takeoff_alt_ = c.param[6];
       mode_ = Mode::kTakeoff;
       return Ack(c.command, mv::kResultAccepted);
     }
@@ -232,6 +236,7 @@ void SimAutopilot::Step(double dt) {
         break;
     }
   }
+  if (alt >= cfg_.ceiling_m && cmd.vertical < 0) cmd.vertical = 0;  // never past the ceiling
   applied_ = cmd;
   world_->Step(dt, cmd);
   now_ = world_->t();

@@ -31,6 +31,9 @@ struct SimAutopilotConfig {
   double rtl_speed_mps = 5.0;
   int sysid = 1;
   int compid = 1;
+  // Its own ceiling above home (m): NAV_TAKEOFF above it is DENIED and no
+  // mode climbs past it, as a real autopilot's altitude limit.
+  double ceiling_m = 150;
 };
 
 class SimAutopilot {

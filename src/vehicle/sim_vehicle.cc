@@ -32,12 +32,7 @@ void SimVehicle::Loop(double rate_hz) {
       case Mode::kControl:
         if (world_.t() - cmd_t_ <= kSetpointTimeoutS) c = cmd_;
         break;
-      case Mode::kClimb:
-        if (d.altitude() < climb_to_ - 0.1) {
-          c.vertical = -1.5f;
-        } else {
-          mode_ = Mode::kControl;
-        }
+      case Mode::kHold:
         break;
       case Mode::kLand:
         c.vertical = 0.8f;
@@ -69,9 +64,10 @@ VehicleStatus SimVehicle::GetStatus() {
   s.connected = true;
   s.armed = world_.drone().altitude() > 0.05 || mode_ != Mode::kLand;
   s.in_control = mode_ == Mode::kControl;
+  s.streaming = !stopped_;
   s.last_heartbeat_s = world_.t();
   s.mode = mode_ == Mode::kControl ? "SIM"
-           : mode_ == Mode::kClimb ? "TAKEOFF"
+           : mode_ == Mode::kHold  ? "HOLD"
            : mode_ == Mode::kLand  ? "LAND"
                                    : "RTL";
   return s;
@@ -79,41 +75,54 @@ VehicleStatus SimVehicle::GetStatus() {
 
 void SimVehicle::SendVelocity(const Command& cmd) {
   std::lock_guard<std::mutex> lock(mu_);
+  if (stopped_) return;
   cmd_ = cmd;
   cmd_t_ = world_.t();
 }
 
-void SimVehicle::Hover() { SendVelocity(Command{}); }
-
 void SimVehicle::TriggerCamera() { ++triggers_; }
 
-bool SimVehicle::Takeoff(double alt_m) {
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    climb_to_ = alt_m;
-    mode_ = Mode::kClimb;
-  }
-  const double deadline = MonotonicSeconds() + 10 + alt_m;
-  while (MonotonicSeconds() < deadline) {
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      if (mode_ == Mode::kControl) return true;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return false;
+VehicleResult SimVehicle::StartOffboard() {
+  std::lock_guard<std::mutex> lock(mu_);
+  stopped_ = false;
+  cmd_ = Command{};
+  cmd_t_ = world_.t();
+  return VehicleResult::Ok();
 }
 
-bool SimVehicle::Land() {
+VehicleResult SimVehicle::StopOffboard() {
+  std::lock_guard<std::mutex> lock(mu_);
+  stopped_ = true;
+  cmd_ = Command{};
+  return VehicleResult::Ok();
+}
+
+VehicleResult SimVehicle::Engage() {
+  StartOffboard();
+  std::lock_guard<std::mutex> lock(mu_);
+  mode_ = Mode::kControl;
+  return VehicleResult::Ok();
+}
+
+VehicleResult SimVehicle::HoldPosition() {
+  StopOffboard();
+  std::lock_guard<std::mutex> lock(mu_);
+  mode_ = Mode::kHold;
+  return VehicleResult::Ok();
+}
+
+VehicleResult SimVehicle::Land() {
+  StopOffboard();
   std::lock_guard<std::mutex> lock(mu_);
   mode_ = Mode::kLand;
-  return true;
+  return VehicleResult::Ok();
 }
 
-bool SimVehicle::ReturnToLaunch() {
+VehicleResult SimVehicle::ReturnToLaunch() {
+  StopOffboard();
   std::lock_guard<std::mutex> lock(mu_);
   mode_ = Mode::kRtl;
-  return true;
+  return VehicleResult::Ok();
 }
 
 double SimVehicle::Now() {

@@ -24,23 +24,25 @@ class SimVehicle : public Vehicle {
   Telemetry GetTelemetry() override;
   VehicleStatus GetStatus() override;
   void SendVelocity(const Command& cmd) override;
-  void Hover() override;
   void TriggerCamera() override;
-  bool Takeoff(double alt_m) override;
-  bool Land() override;
-  bool ReturnToLaunch() override;
+  VehicleResult StartOffboard() override;
+  VehicleResult StopOffboard() override;
+  VehicleResult Engage() override;
+  VehicleResult HoldPosition() override;
+  VehicleResult Land() override;
+  VehicleResult ReturnToLaunch() override;
   double Now() override;  // sim time
 
   int camera_triggers() const { return triggers_; }
 
  private:
-  enum class Mode { kControl, kClimb, kLand, kRtl };
+  enum class Mode { kControl, kHold, kLand, kRtl };
   void Loop(double rate_hz);
 
   std::mutex mu_;
   sim::World world_;
   Mode mode_ = Mode::kControl;
-  double climb_to_ = 0;
+  bool stopped_ = false;  // StopOffboard: setpoints ignored until StartOffboard
   Command cmd_;
   double cmd_t_ = -1e9;
   std::atomic<int> triggers_{0};
