@@ -135,7 +135,10 @@ FailsafeAction FailsafeSupervisor::ActionOf(FailsafeCondition c) const {
 void FailsafeSupervisor::Set(FailsafeCondition c, bool on, double now, const std::string& message,
                              std::vector<FailsafeEvent>* events) {
   State& s = state_[static_cast<int>(c)];
-  if (s.active == on) return;
+  if (s.active == on) {
+    if (on) s.message = message;  // the newest detail, not logged again
+    return;
+  }
   s.active = on;
   s.since_s = now;
   if (on) s.message = message;
@@ -189,11 +192,8 @@ FailsafeDecision FailsafeSupervisor::Update(const FailsafeInputs& in) {
 
   // Reported conditions: raised now, cleared by their own rules below.
   for (const Pending& p : pending) {
-    if (p.c == FailsafeCondition::kVideoError) {
-      video_error_frame_s_ = in.last_frame_s;
-      // A second error while active refreshes the frame mark, not the log.
-      state_[static_cast<int>(p.c)].message = p.message;
-    }
+    // A second video error while active refreshes the frame mark.
+    if (p.c == FailsafeCondition::kVideoError) video_error_frame_s_ = in.last_frame_s;
     Set(p.c, true, now, p.message, &events);
   }
   if (active(FailsafeCondition::kVideoError) && in.last_frame_s > video_error_frame_s_) {

@@ -179,6 +179,221 @@ TEST(MavlinkVehicle, LostHeartbeatStopsMotionWithinWatchdogTime) {
   EXPECT_FALSE(v.GetStatus().connected);
 }
 
+TEST(MavlinkVehicle, HoverAfterStopOffboardNeverRestartsTheStream) {
+  Loopback lb(SimAutopilotConfig{});
+  MavlinkVehicle v(lb.url(), FastClimb());
+  ASSERT_TRUE(v.Takeoff(5.0));  // airborne already: engage only
+  ASSERT_TRUE(v.GetStatus().streaming);
+  ASSERT_TRUE(v.StopOffboard());
+  const uint64_t before = v.setpoints_sent();
+  v.Hover();
+  Command c;
+  c.forward = 1;
+  v.SendVelocity(c);
+  EXPECT_FALSE(v.GetStatus().streaming);
+  EXPECT_EQ(v.setpoints_sent(), before);  // nothing went out
+  ASSERT_TRUE(v.StartOffboard());         // only this restarts it
+  v.Hover();
+  EXPECT_EQ(v.setpoints_sent(), before + 1);
+}
+
+TEST(MavlinkVehicle, ReturnAndLandResultsAreReturnedAndStopTheStream) {
+  Loopback lb(SimAutopilotConfig{});
+  MavlinkVehicle v(lb.url(), FastClimb());
+  ASSERT_TRUE(v.Takeoff(5.0));
+  const VehicleResult r = v.ReturnToLaunch();
+  EXPECT_TRUE(r.ok()) << r.ToString();
+  EXPECT_FALSE(v.GetStatus().streaming);
+}
+
+TEST(MavlinkVehicle, CommandsWithoutAVehicleSayNoLink) {
+  mavlink::UdpLink silent("udp://:0", 1, 1);  // a port where no autopilot answers
+  MavlinkVehicle v("udp://127.0.0.1:" + std::to_string(silent.local_port()), FastClimb());
+  const VehicleResult r = v.Land();
+  EXPECT_EQ(r.code, VehicleResult::kNoLink);
+  EXPECT_EQ(r.ToString(), "no_link: NAV_LAND: no vehicle heard yet");
+}
+
+// A scripted autopilot on a raw link: heartbeats, and the first COMMAND_LONG
+// answered by a list of acks, each sent the given delay after the previous
+// one; later copies of the command are only counted.
+struct ScriptedAck {
+  double delay_s;
+  uint8_t result;
+};
+class ScriptedAutopilot {
+ public:
+  explicit ScriptedAutopilot(std::vector<ScriptedAck> acks)
+      : link_("udp://:0", 1, 1), acks_(std::move(acks)) {
+    thread_ = std::thread([this] { Loop(); });
+  }
+  ~ScriptedAutopilot() {
+    stop_ = true;
+    thread_.join();
+  }
+  std::string url() const { return "udp://127.0.0.1:" + std::to_string(link_.local_port()); }
+  int commands() const { return commands_; }
+
+ private:
+  void Beat() {
+    mavlink::Heartbeat hb;
+    hb.type = 2;  // quadrotor
+    hb.autopilot = mavlink::kMavAutopilotPx4;
+    link_.Send(hb);
+  }
+  void Loop() {
+    using Steady = std::chrono::steady_clock;
+    std::vector<std::pair<Steady::time_point, mavlink::CommandAck>> due;
+    auto next_beat = Steady::now();
+    while (!stop_) {
+      for (const auto& r : link_.Poll(10)) {
+        if (const auto* c = std::get_if<mavlink::CommandLong>(&r.msg)) {
+          if (commands_++ > 0) continue;  // answer the first copy only
+          auto t = Steady::now();
+          for (const ScriptedAck& a : acks_) {
+            t += std::chrono::duration_cast<Steady::duration>(
+                std::chrono::duration<double>(a.delay_s));
+            mavlink::CommandAck ack;
+            ack.command = c->command;
+            ack.result = a.result;
+            due.emplace_back(t, ack);
+          }
+        }
+      }
+      const auto now = Steady::now();
+      if (link_.has_peer() && now >= next_beat) {
+        Beat();
+        next_beat = now + std::chrono::milliseconds(200);
+      }
+      while (!due.empty() && due.front().first <= now) {
+        link_.Send(due.front().second);
+        due.erase(due.begin());
+      }
+    }
+  }
+  mavlink::UdpLink link_;
+  std::vector<ScriptedAck> acks_;
+  std::atomic<int> commands_{0};
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+MavlinkVehicleConfig QuickCommands() {
+  MavlinkVehicleConfig c;
+  c.command_timeout_s = 0.2;
+  return c;
+}
+
+TEST(MavlinkVehicle, InProgressExtendsTheWaitWithoutResending) {
+  // Progress every 0.15 s for 0.45 s, then accepted: longer than three
+  // 0.2 s tries would allow, and a resend would restart the command.
+  ScriptedAutopilot ap({{0.0, mavlink::kResultInProgress},
+                        {0.15, mavlink::kResultInProgress},
+                        {0.15, mavlink::kResultInProgress},
+                        {0.15, mavlink::kResultInProgress},
+                        {0.15, mavlink::kResultAccepted}});
+  MavlinkVehicle v(ap.url(), QuickCommands());
+  ASSERT_TRUE(v.WaitConnected(3.0));
+  const VehicleResult r = v.Land();
+  EXPECT_TRUE(r.ok()) << r.ToString();
+  EXPECT_EQ(ap.commands(), 1);
+}
+
+TEST(MavlinkVehicle, InProgressThenSilenceIsReportedAsInProgress) {
+  ScriptedAutopilot ap({{0.0, mavlink::kResultInProgress}});
+  MavlinkVehicle v(ap.url(), QuickCommands());
+  ASSERT_TRUE(v.WaitConnected(3.0));
+  const VehicleResult r = v.ReturnToLaunch();
+  EXPECT_EQ(r.code, VehicleResult::kInProgress) << r.ToString();
+  EXPECT_EQ(ap.commands(), 1);
+}
+
+TEST(MavlinkVehicle, DeniedAndSilentCommandsAreTyped) {
+  ScriptedAutopilot denied({{0.0, mavlink::kResultDenied}});
+  MavlinkVehicle v(denied.url(), QuickCommands());
+  ASSERT_TRUE(v.WaitConnected(3.0));
+  VehicleResult r = v.Land();
+  EXPECT_EQ(r.code, VehicleResult::kDenied);
+  EXPECT_EQ(r.ToString(), "denied: NAV_LAND denied by the autopilot");
+
+  ScriptedAutopilot silent({});
+  MavlinkVehicle w(silent.url(), QuickCommands());
+  ASSERT_TRUE(w.WaitConnected(3.0));
+  r = w.Land();
+  EXPECT_EQ(r.code, VehicleResult::kTimeout) << r.ToString();
+  EXPECT_EQ(silent.commands(), 3);  // three tries
+}
+
+// The simulated autopilot in lockstep on a raw ground-station link: no
+// threads, no sleeps.
+class RawGcs {
+ public:
+  explicit RawGcs(SimAutopilotConfig cfg) : world_(sim::WorldConfig{}, 1) {
+    ap_ = std::make_unique<SimAutopilot>(&world_, "udp://:0", cfg);
+    gcs_ = std::make_unique<mavlink::UdpLink>("udp://127.0.0.1:" + std::to_string(ap_->port()),
+                                              255, 190);
+  }
+  // Sends `m` and lets the autopilot handle it.
+  void Send(const mavlink::Message& m) {
+    gcs_->Send(m);
+    ap_->Service(1000);
+  }
+  // Sends COMMAND_LONG and returns its ack's MAV_RESULT (-1 when none came).
+  int Command(uint16_t command, float p1, float p2, float p7) {
+    mavlink::CommandLong c;
+    c.command = command;
+    c.param[0] = p1, c.param[1] = p2, c.param[6] = p7;
+    c.target_system = 1;
+    Send(c);
+    for (int i = 0; i < 20; ++i) {
+      for (const auto& r : gcs_->Poll(100)) {
+        if (const auto* a = std::get_if<mavlink::CommandAck>(&r.msg)) {
+          if (a->command == command) return a->result;
+        }
+      }
+    }
+    return -1;
+  }
+  void Climb(float vz) {
+    mavlink::SetPositionTargetLocalNed sp;
+    sp.vz = vz;
+    sp.type_mask = mavlink::kTypeMaskVelocityYawRate;
+    sp.coordinate_frame = mavlink::kFrameBodyNed;
+    sp.target_system = 1;
+    Send(sp);
+  }
+  SimAutopilot& ap() { return *ap_; }
+
+ private:
+  sim::World world_;
+  std::unique_ptr<SimAutopilot> ap_;
+  std::unique_ptr<mavlink::UdpLink> gcs_;
+};
+
+TEST(SimAutopilot, RefusesNonsenseTakeoffAltitudes) {
+  RawGcs g(SimAutopilotConfig{});  // PX4, airborne and armed
+  for (float bad : {NAN, 1e30f, -500.f, 0.f, 151.f}) {
+    EXPECT_EQ(g.Command(mavlink::kCmdNavTakeoff, 0, 0, bad), mavlink::kResultDenied) << bad;
+  }
+  EXPECT_EQ(g.Command(mavlink::kCmdNavTakeoff, 0, 0, 30.f), mavlink::kResultAccepted);
+}
+
+TEST(SimAutopilot, NeverClimbsPastItsCeiling) {
+  SimAutopilotConfig cfg;
+  cfg.ceiling_m = 25;  // the world starts at 15 m
+  RawGcs g(cfg);
+  g.Climb(-3);
+  ASSERT_EQ(g.Command(mavlink::kCmdDoSetMode, 1, 6, 0), mavlink::kResultAccepted);  // OFFBOARD
+  double top = 0;
+  for (int i = 0; i < 400; ++i) {  // 20 s of sim time at 3 m/s up
+    g.Climb(-3);
+    g.ap().Step(0.05);
+    top = std::max(top, g.ap().world().drone().altitude());
+  }
+  EXPECT_GT(top, 24.0);
+  EXPECT_LT(top, 25.5);
+}
+
 TEST(OpenVehicle, RejectsMalformedUrls) {
   EXPECT_THROW(OpenVehicle("mavlink:tcp://x:1", Json::object()), Error);
   EXPECT_THROW(OpenVehicle("mavlink:udp://127.0.0.1:99999", Json::object()), Error);

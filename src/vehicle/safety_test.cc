@@ -197,6 +197,41 @@ TEST(Safety, NanCommandNeverPasses) {
   const SafetyResult r = lim.Filter(Cmd(NAN, 0, 0, 0), Fresh());
   EXPECT_TRUE(r.hover);
   EXPECT_TRUE(r.cmd.IsZero());
+  // Logged as what it is, never as an operator abort.
+  EXPECT_EQ(r.flags, static_cast<unsigned>(kInvalidCommand));
+  EXPECT_EQ(r.Describe(), "invalid_command");
+}
+
+TEST(Safety, UnknownAltitudeBlocksVerticalMotionAndSaysSo) {
+  SafetyLimiter lim{SafetyConfig{}};
+  SafetyInputs in = Fresh();
+  in.telemetry.has_local = in.telemetry.has_gps = false;  // alt_rel_m is a default, not a reading
+  SafetyResult r = lim.Filter(Cmd(1, 0, -0.5f, 0), in);
+  EXPECT_TRUE(r.flags & kNoAltitude);
+  EXPECT_FLOAT_EQ(r.cmd.vertical, 0);
+  EXPECT_FLOAT_EQ(r.cmd.forward, 1);
+  in = Fresh();
+  in.telemetry.alt_rel_m = NAN;
+  r = lim.Filter(Cmd(0, 0, 0.5f, 0), in);
+  EXPECT_NE(r.Describe().find("no_altitude"), std::string::npos);
+  EXPECT_FLOAT_EQ(r.cmd.vertical, 0);
+}
+
+TEST(Safety, GeofenceWithoutLocalPositionSaysItIsOff) {
+  SafetyLimiter lim{SafetyConfig{}};
+  SafetyInputs in = Fresh();
+  in.telemetry.has_gps = true;
+  in.telemetry.has_local = false;
+  const SafetyResult r = lim.Filter(Cmd(1, 0, 0, 0), in);
+  EXPECT_EQ(r.flags, static_cast<unsigned>(kNoPosition));
+  EXPECT_EQ(r.Describe(), "no_position");
+  EXPECT_FALSE(r.hover);
+}
+
+TEST(SafetyConfig, BatteryCriticalMustNotExceedTheReserve) {
+  EXPECT_DOUBLE_EQ(SafetyFromConfig(Json::object()).battery_critical_frac, 0.1);
+  EXPECT_THROW(
+      SafetyFromConfig(Json::parse(R"({"safety": {"battery_critical_frac": 0.5}})")), Error);
 }
 
 TEST(SafetyConfig, ReadsSectionWithDefaults) {

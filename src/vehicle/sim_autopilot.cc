@@ -236,7 +236,11 @@ void SimAutopilot::Step(double dt) {
         break;
     }
   }
-  if (alt >= cfg_.ceiling_m && cmd.vertical < 0) cmd.vertical = 0;  // never past the ceiling
+  // Never past the ceiling: the climb slows in proportion to the room left.
+  if (cmd.vertical < 0) {
+    cmd.vertical =
+        static_cast<float>(std::max<double>(cmd.vertical, -std::max(0.0, cfg_.ceiling_m - alt)));
+  }
   applied_ = cmd;
   world_->Step(dt, cmd);
   now_ = world_->t();

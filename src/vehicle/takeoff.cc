@@ -138,6 +138,8 @@ TakeoffResult RunTakeoff(Vehicle* vehicle, const SafetyLimiter& limiter,
     }
     if (d.action == FailsafeAction::kHold) {
       vehicle->Hover();  // and wait, within the time bound, for it to clear
+    } else if (autopilot_climb) {
+      vehicle->Hover();  // keeps the stream alive; the autopilot climbs
     } else {
       Command up;
       up.vertical = static_cast<float>(-climb);  // NED: negative climbs
