@@ -250,9 +250,9 @@ TEST_F(FailsafeTest, RefusedReturnEscalatesToLand) {
 
 TEST_F(FailsafeTest, PrecedenceTakesTheStrongestAndListsAll) {
   FailsafeInputs in = Healthy(10);
-  in.last_perception_s = 0;                  // hold
-  in.operator_abort = true;                  // hold
-  in.telemetry.north_m = 400;                // return
+  in.last_perception_s = 0;    // hold
+  in.operator_abort = true;    // hold
+  in.telemetry.north_m = 400;  // return
   const FailsafeDecision d = At(in);
   EXPECT_EQ(d.action, A::kReturn);
   EXPECT_EQ(d.cause, C::kGeofence);

@@ -330,8 +330,8 @@ class RawGcs {
  public:
   explicit RawGcs(SimAutopilotConfig cfg) : world_(sim::WorldConfig{}, 1) {
     ap_ = std::make_unique<SimAutopilot>(&world_, "udp://:0", cfg);
-    gcs_ = std::make_unique<mavlink::UdpLink>("udp://127.0.0.1:" + std::to_string(ap_->port()),
-                                              255, 190);
+    gcs_ = std::make_unique<mavlink::UdpLink>("udp://127.0.0.1:" + std::to_string(ap_->port()), 255,
+                                              190);
   }
   // Sends `m` and lets the autopilot handle it.
   void Send(const mavlink::Message& m) {

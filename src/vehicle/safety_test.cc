@@ -230,8 +230,8 @@ TEST(Safety, GeofenceWithoutLocalPositionSaysItIsOff) {
 
 TEST(SafetyConfig, BatteryCriticalMustNotExceedTheReserve) {
   EXPECT_DOUBLE_EQ(SafetyFromConfig(Json::object()).battery_critical_frac, 0.1);
-  EXPECT_THROW(
-      SafetyFromConfig(Json::parse(R"({"safety": {"battery_critical_frac": 0.5}})")), Error);
+  EXPECT_THROW(SafetyFromConfig(Json::parse(R"({"safety": {"battery_critical_frac": 0.5}})")),
+               Error);
 }
 
 TEST(SafetyConfig, ReadsSectionWithDefaults) {

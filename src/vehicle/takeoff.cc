@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "core/error.h"
+#include "vehicle/flight_guard.h"
 
 namespace doac {
 namespace {
@@ -87,35 +88,30 @@ TakeoffResult RunTakeoff(Vehicle* vehicle, const SafetyLimiter& limiter,
     if (autopilot_climb) res.vehicle = vehicle->HoldPosition();
   };
 
+  FlightGuard guard(vehicle, supervisor);
   double next = clock->Now();
   while (true) {
     const double now = clock->Now();
-    const Telemetry tel = vehicle->GetTelemetry();
     if (stopped()) {
       halt();
       return finish(TakeoffResult::kStopped,
-                    "take-off stopped by a signal at " + Meters(tel.alt_rel_m));
+                    "take-off stopped by a signal at " + Meters(vehicle->GetTelemetry().alt_rel_m));
     }
-    const VehicleStatus vs = vehicle->GetStatus();
+    LoopState loop;
+    loop.now_s = now;
+    loop.abort = opts.abort && opts.abort->load();
+    loop.watch_perception = false;  // no perception or video before the mission
+    loop.watch_video = false;
     FailsafeInputs fi;
-    fi.now_s = now;
-    fi.last_heartbeat_s =
-        vs.last_heartbeat_s < 0 ? -1e9 : now - (vehicle->Now() - vs.last_heartbeat_s);
-    fi.telemetry = tel;
-    fi.operator_abort = opts.abort && opts.abort->load();
-    fi.in_control = vs.in_control;
-    fi.mode = vs.mode;
-    fi.watch_perception = false;  // no perception before the mission
-    fi.watch_video = false;
-    const FailsafeDecision d = supervisor->Update(fi);
+    const FailsafeDecision d = guard.Check(loop, &fi);
+    const Telemetry& tel = fi.telemetry;
     if (!d.may_command) {
-      vehicle->StopOffboard();
+      guard.Enforce(d, now);
       return finish(TakeoffResult::kPilotTakeover, "take-off: " + d.Describe());
     }
     if (d.action == FailsafeAction::kReturn || d.action == FailsafeAction::kLand) {
-      res.vehicle = d.action == FailsafeAction::kLand ? vehicle->Land() : vehicle->ReturnToLaunch();
-      supervisor->OnCommandResult(d.action, res.vehicle);
-      if (!res.vehicle) vehicle->Hover();
+      guard.Enforce(d, now);
+      res.vehicle = guard.last_command();
       return finish(
           TakeoffResult::kFailsafe,
           "take-off: " + d.Describe() + (res.vehicle ? "" : "; " + res.vehicle.ToString()));
@@ -137,7 +133,7 @@ TakeoffResult RunTakeoff(Vehicle* vehicle, const SafetyLimiter& limiter,
                     "take-off: " + d.Describe() + "; holding (" + res.vehicle.ToString() + ")");
     }
     if (d.action == FailsafeAction::kHold) {
-      vehicle->Hover();  // and wait, within the time bound, for it to clear
+      guard.Enforce(d, now);  // hover, and wait within the time bound for it to clear
     } else if (autopilot_climb) {
       vehicle->Hover();  // keeps the stream alive; the autopilot climbs
     } else {
@@ -148,6 +144,7 @@ TakeoffResult RunTakeoff(Vehicle* vehicle, const SafetyLimiter& limiter,
       in.telemetry = tel;
       in.last_perception_s = now;  // take-off does not depend on perception
       in.last_heartbeat_s = fi.last_heartbeat_s;
+      in.abort = fi.operator_abort;
       vehicle->SendVelocity(limiter.Filter(up, in).cmd);
     }
     next += opts.period_s;
