@@ -110,6 +110,7 @@ void MavlinkVehicle::Handle(const mv::Received& r) {
   if (target_sys_ != 0 && r.frame.sysid != target_sys_) return;
   if (auto* g = std::get_if<mv::GlobalPositionInt>(&r.msg)) {
     tel_.has_gps = true;
+    gps_t_ = now;
     tel_.lat_deg = g->lat * 1e-7;
     tel_.lon_deg = g->lon * 1e-7;
     tel_.alt_abs_m = g->alt * 1e-3;
@@ -117,6 +118,7 @@ void MavlinkVehicle::Handle(const mv::Received& r) {
     if (g->hdg != 65535) tel_.yaw_rad = g->hdg * 1e-2 * M_PI / 180.0;
   } else if (auto* l = std::get_if<mv::LocalPositionNed>(&r.msg)) {
     tel_.has_local = true;
+    local_t_ = now;
     tel_.north_m = l->x, tel_.east_m = l->y, tel_.down_m = l->z;
     tel_.vn = l->vx, tel_.ve = l->vy, tel_.vd = l->vz;
     // Without a global position the local frame is the only altitude.
@@ -180,7 +182,11 @@ mv::SetPositionTargetLocalNed MavlinkVehicle::Setpoint(const Command& c, double 
 Telemetry MavlinkVehicle::GetTelemetry() {
   std::lock_guard<std::mutex> lock(mu_);
   Telemetry t = tel_;
-  t.t = clock_() - t0_;
+  const double now = clock_();
+  t.t = now - t0_;
+  // A position that stopped coming is no position (the supervisor holds).
+  if (now - gps_t_ > cfg_.position_timeout_s) t.has_gps = false;
+  if (now - local_t_ > cfg_.position_timeout_s) t.has_local = false;
   t.gimbal_pitch_deg = cfg_.gimbal_pitch_deg;
   return t;
 }

@@ -48,6 +48,9 @@ struct MavlinkVehicleConfig {
   // telemetry because doac does not read gimbal messages. The default is
   // the conservative one for standoff estimates: set it to your mount.
   double gimbal_pitch_deg = -90;
+  // GLOBAL_POSITION_INT / LOCAL_POSITION_NED older than this count as
+  // missing (Telemetry::has_gps / has_local false).
+  double position_timeout_s = 1.0;
 };
 MavlinkVehicleConfig MavlinkVehicleFromConfig(const Json& config);  // throws doac::Error
 
@@ -105,6 +108,7 @@ class MavlinkVehicle : public Vehicle {
   Telemetry tel_;
   VehicleStatus status_;
   double t0_ = 0;
+  double gps_t_ = -1e9, local_t_ = -1e9;  // clock_ of the newest position messages
   uint8_t target_sys_ = 0, target_comp_ = 0;
   std::atomic<uint8_t> autopilot_{0};
   std::map<uint16_t, int> acks_;  // command -> newest result

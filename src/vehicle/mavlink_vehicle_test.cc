@@ -7,6 +7,7 @@
 #include <chrono>
 #include <thread>
 
+#include "core/clock.h"
 #include "core/error.h"
 #include "mavlink/messages.h"
 #include "vehicle/safety.h"
@@ -392,6 +393,44 @@ TEST(SimAutopilot, NeverClimbsPastItsCeiling) {
   }
   EXPECT_GT(top, 24.0);
   EXPECT_LT(top, 25.5);
+}
+
+TEST(SimAutopilot, FaultHooksTakeEffectAtTheNextStep) {
+  RawGcs g(SimAutopilotConfig{});
+  g.Climb(0);
+  ASSERT_EQ(g.Command(mavlink::kCmdDoSetMode, 1, 6, 0), mavlink::kResultAccepted);
+  ASSERT_TRUE(g.ap().in_control_mode());
+  g.ap().SimulatePilotTakeover();
+  g.ap().InjectFault([](sim::World* w) { w->mutable_drone().battery = 0.05; });
+  EXPECT_TRUE(g.ap().in_control_mode());  // not before the step
+  g.ap().Step(0.05);
+  EXPECT_FALSE(g.ap().in_control_mode());
+  EXPECT_EQ(g.ap().mode(), "AUTO.LOITER");
+  EXPECT_NEAR(g.ap().world().drone().battery, 0.05, 1e-3);
+}
+
+// A position that stops coming (GPS / EKF lost) must read as no position,
+// so the supervisor sees "lost position". The vehicle runs on a manual clock.
+TEST(MavlinkVehicle, StalePositionReadsAsNoPosition) {
+  mavlink::UdpLink ap("udp://:0", 1, 1);
+  ManualClock clock(10);
+  MavlinkVehicle v("udp://127.0.0.1:" + std::to_string(ap.local_port()), MavlinkVehicleConfig{},
+                   [&clock] { return clock.Now(); });
+  ASSERT_FALSE(ap.Poll(3000).empty());  // doac's heartbeat: the peer is known
+  mavlink::LocalPositionNed l;
+  l.x = 3, l.z = -20;
+  ASSERT_TRUE(ap.Send(l));
+  const double give_up = MonotonicSeconds() + 3;
+  while (v.messages_received() == 0 && MonotonicSeconds() < give_up) std::this_thread::yield();
+  Telemetry t = v.GetTelemetry();
+  ASSERT_TRUE(t.has_local);
+  EXPECT_NEAR(t.alt_rel_m, 20, 1e-6);  // no GLOBAL_POSITION_INT: altitude from the local frame
+  clock.Advance(0.9);
+  EXPECT_TRUE(v.GetTelemetry().has_local);
+  clock.Advance(0.2);  // 1.1 s > position_timeout_s
+  t = v.GetTelemetry();
+  EXPECT_FALSE(t.has_local);
+  EXPECT_FALSE(HasLocalPosition(t));
 }
 
 TEST(OpenVehicle, RejectsMalformedUrls) {

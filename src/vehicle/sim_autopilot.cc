@@ -201,7 +201,21 @@ void SimAutopilot::HandleCommand(const mv::CommandLong& c) {
   }
 }
 
+void SimAutopilot::InjectFault(std::function<void(sim::World*)> f) {
+  std::lock_guard<std::mutex> lock(fault_mu_);
+  faults_.push_back(std::move(f));
+}
+
 void SimAutopilot::Step(double dt) {
+  {
+    std::vector<std::function<void(sim::World*)>> faults;
+    {
+      std::lock_guard<std::mutex> lock(fault_mu_);
+      faults.swap(faults_);
+    }
+    for (auto& f : faults) f(world_);
+  }
+  if (pilot_takeover_.exchange(false)) mode_ = Mode::kHold;
   sim::DroneState& d = world_->mutable_drone();
   const double alt = d.altitude();
   Command cmd;
@@ -290,14 +304,14 @@ void SimAutopilot::SendTelemetry() {
     double hdg = std::fmod(t.yaw_rad * 180.0 / M_PI, 360.0);
     if (hdg < 0) hdg += 360.0;
     g.hdg = static_cast<uint16_t>(std::lround(hdg * 100)) % 36000;
-    link_.Send(g);
+    if (position_valid_) link_.Send(g);
     mv::LocalPositionNed l;
     l.time_boot_ms = ms;
     l.x = static_cast<float>(t.north_m), l.y = static_cast<float>(t.east_m);
     l.z = static_cast<float>(t.down_m);
     l.vx = static_cast<float>(t.vn), l.vy = static_cast<float>(t.ve);
     l.vz = static_cast<float>(t.vd);
-    link_.Send(l);
+    if (position_valid_) link_.Send(l);
     mv::Attitude a;
     a.time_boot_ms = ms;
     a.yaw = static_cast<float>(sim::WrapPi(t.yaw_rad));

@@ -13,8 +13,11 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <vector>
 
 #include "mavlink/udp.h"
 #include "sim/world.h"
@@ -54,6 +57,17 @@ class SimAutopilot {
 
   // Test hook: a dead radio. While false nothing at all is sent.
   void set_transmitting(bool on) { transmitting_ = on; }
+  // Fault hooks for the software-in-the-loop fault matrix, safe from any
+  // thread. While false no position is sent (GLOBAL_POSITION_INT,
+  // LOCAL_POSITION_NED), as with a lost GPS / EKF.
+  void set_position_valid(bool on) { position_valid_ = on; }
+  // The pilot flips the RC mode switch: at the next Step the autopilot
+  // leaves OFFBOARD / GUIDED for position hold (PX4 POSCTL, ArduCopter
+  // LOITER), as the heartbeat then reports.
+  void SimulatePilotTakeover() { pilot_takeover_ = true; }
+  // Runs `f` on the world at the next Step, on the autopilot's thread (e.g.
+  // drain the battery, blow the drone off course).
+  void InjectFault(std::function<void(sim::World*)> f);
 
   int port() const { return link_.local_port(); }
   // Sim time, readable from any thread (a clock for MavlinkVehicle).
@@ -84,6 +98,10 @@ class SimAutopilot {
   SimAutopilotConfig cfg_;
   mavlink::UdpLink link_;
   std::atomic<bool> transmitting_{true};
+  std::atomic<bool> position_valid_{true};
+  std::atomic<bool> pilot_takeover_{false};
+  std::mutex fault_mu_;
+  std::vector<std::function<void(sim::World*)>> faults_;
   std::atomic<bool> armed_{true};
   Mode mode_ = Mode::kHold;
   double takeoff_alt_ = 0;
