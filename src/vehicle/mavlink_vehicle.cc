@@ -103,7 +103,15 @@ void MavlinkVehicle::Handle(const mv::Received& r) {
     status_.last_heartbeat_s = now;
     status_.armed = hb->base_mode & mv::kModeFlagSafetyArmed;
     status_.mode = ModeName(hb->autopilot, hb->custom_mode);
+    const bool was_in_control = status_.in_control;
     status_.in_control = IsControlMode(hb->autopilot, hb->custom_mode);
+    // The autopilot left OFFBOARD / GUIDED (a pilot's switch, its own
+    // failsafe): stop streaming at once, so nothing doac sends can pull it
+    // back; only StartOffboard (a re-engage) restarts it.
+    if (was_in_control && !status_.in_control && stream_ == Stream::kOn) {
+      stream_ = Stream::kStopped;
+      cmd_ = Command{};
+    }
     cv_.notify_all();
     return;
   }

@@ -16,6 +16,8 @@
 //   `command_timeout_s` from each progress ack (30 s at most).
 // - Land / return / hold: NAV_LAND / NAV_RETURN_TO_LAUNCH / the autopilot's
 //   loiter mode; on success streaming stops.
+// - A heartbeat that shows the autopilot left the control mode (a pilot
+//   took over) stops streaming at once; only StartOffboard restarts it.
 // - Camera: IMAGE_START_CAPTURE (PX4, generic) or DO_DIGICAM_CONTROL (ArduPilot).
 #ifndef DOAC_VEHICLE_MAVLINK_VEHICLE_H_
 #define DOAC_VEHICLE_MAVLINK_VEHICLE_H_

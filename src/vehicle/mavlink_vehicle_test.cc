@@ -198,6 +198,24 @@ TEST(MavlinkVehicle, HoverAfterStopOffboardNeverRestartsTheStream) {
   EXPECT_EQ(v.setpoints_sent(), before + 1);
 }
 
+TEST(MavlinkVehicle, PilotLeavingTheControlModeStopsTheStreamAtOnce) {
+  Loopback lb(SimAutopilotConfig{});
+  MavlinkVehicle v(lb.url(), FastClimb());
+  ASSERT_TRUE(v.Takeoff(5.0));
+  const double give_up = MonotonicSeconds() + 3;
+  while (!v.GetStatus().in_control && MonotonicSeconds() < give_up) std::this_thread::yield();
+  ASSERT_TRUE(v.GetStatus().in_control);
+  const uint64_t hb = v.messages_received();
+  lb.ap().SimulatePilotTakeover();  // reported by the next heartbeat (1 Hz)
+  while (v.GetStatus().in_control && MonotonicSeconds() < give_up + 2) std::this_thread::yield();
+  ASSERT_GT(v.messages_received(), hb);
+  EXPECT_FALSE(v.GetStatus().in_control);
+  EXPECT_FALSE(v.GetStatus().streaming);
+  const uint64_t sent = v.setpoints_sent();
+  v.Hover();
+  EXPECT_EQ(v.setpoints_sent(), sent);
+}
+
 TEST(MavlinkVehicle, ReturnAndLandResultsAreReturnedAndStopTheStream) {
   Loopback lb(SimAutopilotConfig{});
   MavlinkVehicle v(lb.url(), FastClimb());
