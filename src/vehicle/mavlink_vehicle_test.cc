@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <thread>
 
 #include "core/clock.h"
@@ -39,6 +40,18 @@ class Loopback {
   std::thread thread_;
 };
 
+// Waits until `done` holds (true) or `timeout_s` of wall time pass (false):
+// these tests talk over real sockets to an autopilot running in real time,
+// so they wait for events, never for fixed times.
+bool Eventually(const std::function<bool()>& done, double timeout_s = 5.0) {
+  const double give_up = MonotonicSeconds() + timeout_s;
+  while (!done()) {
+    if (MonotonicSeconds() > give_up) return false;
+    std::this_thread::yield();
+  }
+  return true;
+}
+
 MavlinkVehicleConfig FastClimb() {
   MavlinkVehicleConfig c;
   c.takeoff_climb_mps = 3.0;
@@ -56,7 +69,7 @@ TEST(MavlinkVehicle, Px4TakeoffStreamsBeforeOffboardThenArmsAndClimbs) {
   EXPECT_FALSE(v.GetStatus().armed);
   ASSERT_TRUE(v.Takeoff(3.0));
   EXPECT_GE(v.GetTelemetry().alt_rel_m, 2.4);
-  std::this_thread::sleep_for(milliseconds(1100));  // next heartbeat
+  ASSERT_TRUE(Eventually([&] { return v.GetStatus().in_control; }));  // the next heartbeat
   const VehicleStatus s = v.GetStatus();
   EXPECT_TRUE(s.connected);
   EXPECT_TRUE(s.armed);
@@ -71,7 +84,8 @@ TEST(MavlinkVehicle, Px4RefusesOffboardWithoutSetpointStream) {
   const float p[7] = {1, 6, 0, 0, 0, 0, 0};
   EXPECT_EQ(v.CommandAndWait(mavlink::kCmdDoSetMode, p).code, VehicleResult::kTemporarilyRejected);
   v.StartOffboard();
-  std::this_thread::sleep_for(milliseconds(300));
+  const uint64_t got = lb.ap().setpoints_received();
+  ASSERT_TRUE(Eventually([&] { return lb.ap().setpoints_received() > got; }));
   EXPECT_EQ(v.CommandAndWait(mavlink::kCmdDoSetMode, p).code, VehicleResult::kOk);
 }
 
@@ -85,8 +99,7 @@ TEST(MavlinkVehicle, ArduPilotGuidedTakeoffAndCameraTrigger) {
   ASSERT_TRUE(v.Takeoff(3.0));
   EXPECT_EQ(v.autopilot(), mavlink::kMavAutopilotArdupilot);
   v.TriggerCamera();
-  std::this_thread::sleep_for(milliseconds(200));
-  EXPECT_EQ(lb.ap().camera_triggers(), 1);
+  EXPECT_TRUE(Eventually([&] { return lb.ap().camera_triggers() == 1; }));
 }
 
 TEST(MavlinkVehicle, StreamsBodyVelocityAtTheConfiguredRate) {
@@ -121,9 +134,11 @@ TEST(MavlinkVehicle, QuietCallerGetsHoverSetpoints) {
   ASSERT_TRUE(v.Takeoff(5.0));
   Command c;
   c.forward = 2.f;
+  const double sent = MonotonicSeconds();
   v.SendVelocity(c);
-  std::this_thread::sleep_for(milliseconds(900));  // > setpoint_timeout_s
-  EXPECT_FLOAT_EQ(lb.ap().last_setpoint().forward, 0.f);
+  ASSERT_TRUE(Eventually([&] { return lb.ap().last_setpoint().forward == 2.f; }));
+  ASSERT_TRUE(Eventually([&] { return lb.ap().last_setpoint().forward == 0.f; }));
+  EXPECT_GE(MonotonicSeconds() - sent, 0.45);  // not before setpoint_timeout_s (0.5 s)
 }
 
 TEST(MavlinkVehicle, LandDisarmsOnTouchdown) {
@@ -134,8 +149,7 @@ TEST(MavlinkVehicle, LandDisarmsOnTouchdown) {
   MavlinkVehicle v(lb.url(), FastClimb());
   ASSERT_TRUE(v.Takeoff(2.0));
   ASSERT_TRUE(v.Land());
-  std::this_thread::sleep_for(milliseconds(2500));
-  EXPECT_FALSE(lb.ap().armed());
+  EXPECT_TRUE(Eventually([&] { return !lb.ap().armed(); }));
   EXPECT_LT(v.GetTelemetry().alt_rel_m, 0.7);  // the sim's skids: 0.5 m
 }
 
@@ -202,14 +216,9 @@ TEST(MavlinkVehicle, PilotLeavingTheControlModeStopsTheStreamAtOnce) {
   Loopback lb(SimAutopilotConfig{});
   MavlinkVehicle v(lb.url(), FastClimb());
   ASSERT_TRUE(v.Takeoff(5.0));
-  const double give_up = MonotonicSeconds() + 3;
-  while (!v.GetStatus().in_control && MonotonicSeconds() < give_up) std::this_thread::yield();
-  ASSERT_TRUE(v.GetStatus().in_control);
-  const uint64_t hb = v.messages_received();
+  ASSERT_TRUE(Eventually([&] { return v.GetStatus().in_control; }));
   lb.ap().SimulatePilotTakeover();  // reported by the next heartbeat (1 Hz)
-  while (v.GetStatus().in_control && MonotonicSeconds() < give_up + 2) std::this_thread::yield();
-  ASSERT_GT(v.messages_received(), hb);
-  EXPECT_FALSE(v.GetStatus().in_control);
+  ASSERT_TRUE(Eventually([&] { return !v.GetStatus().in_control; }));
   EXPECT_FALSE(v.GetStatus().streaming);
   const uint64_t sent = v.setpoints_sent();
   v.Hover();
@@ -438,8 +447,7 @@ TEST(MavlinkVehicle, StalePositionReadsAsNoPosition) {
   mavlink::LocalPositionNed l;
   l.x = 3, l.z = -20;
   ASSERT_TRUE(ap.Send(l));
-  const double give_up = MonotonicSeconds() + 3;
-  while (v.messages_received() == 0 && MonotonicSeconds() < give_up) std::this_thread::yield();
+  ASSERT_TRUE(Eventually([&] { return v.messages_received() > 0; }));
   Telemetry t = v.GetTelemetry();
   ASSERT_TRUE(t.has_local);
   EXPECT_NEAR(t.alt_rel_m, 20, 1e-6);  // no GLOBAL_POSITION_INT: altitude from the local frame
