@@ -23,7 +23,9 @@ namespace {
 std::atomic<bool> g_stop{false};
 std::atomic<bool> g_abort{false};
 void OnStop(int) { g_stop = true; }
-void OnAbort(int) { g_abort = !g_abort; }  // SIGUSR1 toggles operator abort (hover, pause)
+std::atomic<bool> g_reengage{false};
+void OnAbort(int) { g_abort = !g_abort; }    // SIGUSR1 toggles operator abort (hover, pause)
+void OnReengage(int) { g_reengage = true; }  // SIGUSR2: re-engage after a pilot takeover
 
 struct Args {
   FlyOptions fly;
@@ -43,9 +45,11 @@ void Run(Args a) {
   a.fly.status_line = !a.quiet && ::isatty(STDERR_FILENO);
   a.fly.stop = &g_stop;
   a.fly.abort = &g_abort;
+  a.fly.reengage = &g_reengage;
   std::signal(SIGINT, OnStop);
   std::signal(SIGTERM, OnStop);
   std::signal(SIGUSR1, OnAbort);
+  std::signal(SIGUSR2, OnReengage);
   const FlySummary s = RunFly(a.fly);
   std::printf("fly: %s after %.1f s: %lld frames in, %lld processed, %lld dropped, %d captures\n",
               s.end_reason.c_str(), s.seconds, static_cast<long long>(s.frames_in),
@@ -57,6 +61,7 @@ void Run(Args a) {
       s.latency_p50_ms, s.latency_p99_ms, a.fly.budget_ms, 100 * s.over_budget_frac,
       s.perception_p50_ms);
   if (!s.watchdogs.empty()) std::printf("fly: safety layer acted: %s\n", s.watchdogs.c_str());
+  if (!s.failsafe.empty()) std::printf("fly: failsafe: %s\n", s.failsafe.c_str());
   std::printf("fly: logs in %s\n", a.fly.out_dir.c_str());
 }
 

@@ -80,6 +80,8 @@ class CaptureWriter {
   static Json RecordJson(const CaptureRecord& rec, const CaptureFiles& files);
   // "capture_000045" or "capture_000045_id3".
   static std::string Stem(const CaptureRecord& rec);
+  // The paths Write gives `rec`'s files (images only `with_images`).
+  CaptureFiles PathsFor(const CaptureRecord& rec, bool with_images) const;
 
  private:
   struct Job {
@@ -87,7 +89,6 @@ class CaptureWriter {
     cv::Mat frame;
     CaptureFiles files;
   };
-  CaptureFiles PathsFor(const CaptureRecord& rec, bool with_images) const;
   void WriteNow(const Job& job);
   void Run();
   void RethrowLocked();

@@ -7,12 +7,16 @@
 #include <cstdio>
 
 #include "core/atomic_file.h"
+#include "core/clock.h"
 #include "core/error.h"
 #include "media/video_source.h"
 #include "mission/controller.h"
 #include "run/live_source.h"
 #include "run/mission_loop.h"
 #include "simlink/sim_vehicle.h"
+#include "vehicle/failsafe.h"
+#include "vehicle/mavlink_vehicle.h"
+#include "vehicle/takeoff.h"
 
 namespace doac {
 namespace {
@@ -103,7 +107,11 @@ Json FlySummary::ToJson() const {
               {"over_budget_frac", over_budget_frac},
               {"seconds", seconds},
               {"end_reason", end_reason},
-              {"watchdogs", watchdogs}};
+              {"watchdogs", watchdogs},
+              {"failsafe", failsafe},
+              {"error", error},
+              {"captures_dropped", captures_dropped},
+              {"video_errors", video_errors}};
 }
 
 FlySummary RunFly(const FlyOptions& opts) {
@@ -119,22 +127,54 @@ FlySummary RunFly(const FlyOptions& opts) {
   // the vehicle is handed over, so it is read on demand (the capture thread
   // keeps only the newest frame either way).
   vo.latest_only = ::access(opts.video.c_str(), F_OK) != 0;
-  std::unique_ptr<VideoSource> video = OpenVideoSource(opts.video, vo);
+  std::unique_ptr<VideoSource> video =
+      opts.make_video ? opts.make_video() : OpenVideoSource(opts.video, vo);
   std::unique_ptr<Perceiver> perceiver =
       opts.make_perceiver ? opts.make_perceiver() : MakePerceiver(opts.perception);
+  const SafetyLimiter limiter(path.safety);
+  if (opts.takeoff_alt_m != 0) CheckTakeoffAltitude(opts.takeoff_alt_m, path.safety);
   RegisterSimVehicle();  // --vehicle sim
   std::unique_ptr<Vehicle> vehicle =
       opts.make_vehicle ? opts.make_vehicle() : OpenVehicle(opts.vehicle_url, opts.config);
   MakeDirs(opts.out_dir);
 
-  if (opts.takeoff_alt_m > 0 && !vehicle->Takeoff(opts.takeoff_alt_m)) {
-    throw Error("--takeoff: the vehicle refused (mode, arming or climb)");
+  // One supervisor for take-off and mission; every event to failsafe.log
+  // and, as one line, to stderr.
+  LineWriter failsafe_log(opts.out_dir + "/failsafe.log");
+  FailsafeSupervisor supervisor(FailsafeFromSafety(path.safety), [&](const FailsafeEvent& e) {
+    const std::string line = e.ToLine();
+    try {
+      failsafe_log.WriteLine(line);
+    } catch (const std::exception&) {  // a full disk must not stop the supervisor
+    }
+    if (e.kind == FailsafeEvent::kAction) {
+      std::fprintf(stderr, "%sfailsafe: %s\n", opts.status_line ? "\r\033[K" : "", line.c_str());
+    }
+  });
+
+  if (opts.takeoff_alt_m != 0) {
+    TakeoffOptions to;
+    to.alt_m = opts.takeoff_alt_m;
+    to.climb_mps = MavlinkVehicleFromConfig(opts.config).takeoff_climb_mps;
+    to.period_s = 1.0 / opts.control_hz;
+    to.stop = opts.stop;
+    to.abort = opts.abort;
+    const TakeoffResult tr =
+        RunTakeoff(vehicle.get(), limiter, &supervisor, RealClock::Default(), to);
+    if (!tr.ok()) {
+      failsafe_log.Close();
+      throw Error("--takeoff " + Fixed(opts.takeoff_alt_m, 1) + ": " + tr.EndName() + ": " +
+                  tr.message);
+    }
   }
 
   Vehicle* v = vehicle.get();
   LiveSourceConfig lc;
   lc.control_hz = opts.control_hz;
   lc.image_history = opts.image_history;
+  lc.on_video_error = [&supervisor](const std::string& what) {
+    supervisor.Report(FailsafeCondition::kVideoError, what);
+  };
   LiveSource source(
       std::move(video), std::move(perceiver), [v] { return v->GetTelemetry(); }, lc);
   const double t0 = source.Now();
@@ -155,9 +195,14 @@ FlySummary RunFly(const FlyOptions& opts) {
   lo.max_seconds = opts.max_seconds;
   lo.stop = opts.stop;
   lo.abort = opts.abort;
+  lo.reengage = opts.reengage;
+  lo.supervisor = &supervisor;
+  lo.hold_on_error = true;
   lo.observers.push_back(&log);
+  for (MissionObserver* o : opts.observers) lo.observers.push_back(o);
   const MissionResult r = RunMission(&source, lo);
   source.Stop();
+  failsafe_log.Close();
 
   FlySummary sum;
   sum.end_reason = r.end_reason;
@@ -182,9 +227,23 @@ FlySummary RunFly(const FlyOptions& opts) {
   SafetyResult names;
   names.flags = r.flags_seen;
   sum.watchdogs = names.Describe();
-  const std::string err = source.error();
-  if (!err.empty()) throw Error("perception: " + err);
+  sum.failsafe = r.failsafe;
+  sum.captures_dropped = r.captures_dropped;
+  sum.video_errors = source.video_errors();
+  sum.error = r.error;
+  std::string err = r.error.empty() ? "" : "control loop: " + r.error;
+  if (const std::string perr = source.error(); !perr.empty()) {
+    // A model that throws inside its forward: one line naming the file.
+    const std::string first = perr.substr(0, perr.find('\n'));
+    const std::string model =
+        opts.perception.detector_path.empty() ? "" : opts.perception.detector_path + ": ";
+    sum.end_reason = "perception_error";
+    sum.error = first;
+    err = "perception: " + model + first;
+  }
+  // The summary is written whatever ended the flight.
   WriteFileAtomic(opts.out_dir + "/fly_summary.json", sum.ToJson().dump(2) + "\n");
+  if (!err.empty()) throw Error(err);
   return sum;
 }
 

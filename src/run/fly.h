@@ -1,13 +1,18 @@
 // Live flight: video in, commands out, at camera rate (`doac fly`). The
 // mission runs through the one mission loop (run/mission_loop.h) with a
 // LiveSource (run/live_source.h: newest frame only, telemetry stamped at
-// frame arrival) and the vehicle behind the command path (range estimate,
-// SafetyLimiter with its watchdogs: stale perception, lost heartbeat, abort,
-// battery). Capture files are written off the control thread.
+// frame arrival) and the vehicle behind the FailsafeSupervisor (every fault
+// -> continue / hold / return / land, pilot takeover -> stop commanding) and
+// the command path (range estimate, SafetyLimiter). Take-off (--takeoff) is
+// a supervised phase (vehicle/takeoff.h) with the same limiter, supervisor
+// and signals. Capture files are written off the control thread by a sink
+// that never blocks it. No thread error ends the process: video errors
+// hold, a control-loop error hovers and ends the flight with its summary.
 //
 // Outputs under out_dir: events.csv, captures/ and safety.csv (as every
 // mission writes them), latency.csv (frame_idx, arrival_s, perceived_ms,
-// command_ms, dropped_before) and fly_summary.json.
+// command_ms, dropped_before), failsafe.log (every failsafe raise, clear and
+// action with its cause) and fly_summary.json.
 #ifndef DOAC_RUN_FLY_H_
 #define DOAC_RUN_FLY_H_
 
@@ -15,9 +20,12 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/config.h"
+#include "media/video_source.h"
 #include "perception/perceiver.h"
+#include "run/mission_loop.h"
 #include "vehicle/vehicle.h"
 
 namespace doac {
@@ -37,9 +45,13 @@ struct FlyOptions {
   size_t image_history = 90;                 // perceived frames kept for captures of earlier frames
   const std::atomic<bool>* stop = nullptr;   // set by SIGINT / SIGTERM
   const std::atomic<bool>* abort = nullptr;  // operator abort: hover, mission paused
-  // Test hooks: supply the vehicle / perceiver instead of opening them.
+  std::atomic<bool>* reengage = nullptr;     // set by SIGUSR2: re-engage after a pilot takeover
+  // Test hooks: supply the vehicle / perceiver / video instead of opening
+  // them, and watch the mission.
   std::function<std::unique_ptr<Vehicle>()> make_vehicle;
   std::function<std::unique_ptr<Perceiver>()> make_perceiver;
+  std::function<std::unique_ptr<VideoSource>()> make_video;
+  std::vector<MissionObserver*> observers;
 };
 
 struct FlySummary {
@@ -53,14 +65,23 @@ struct FlySummary {
   double perception_p50_ms = -1;  // detector + pose per frame
   double over_budget_frac = 0;    // share of frames above budget_ms
   double seconds = 0;
-  std::string end_reason;  // "video_end", "signal", "max_seconds", "battery", "done"
-  std::string watchdogs;   // every SafetyFlag name seen, "|"-joined
+  // "video_end", "signal", "max_seconds", "done", "failsafe_return", "failsafe_land",
+  // "control_error", "perception_error".
+  std::string end_reason;
+  std::string watchdogs;         // every SafetyFlag name seen, "|"-joined
+  std::string failsafe;          // every failsafe action and condition seen, "|"-joined
+  std::string error;             // what ended a flight with an error ("" otherwise)
+  int64_t captures_dropped = 0;  // the capture sink had no room (a slow disk)
+  int64_t video_errors = 0;      // reads that threw (the flight held)
   Json ToJson() const;
 };
 
-// Runs until the video ends, `stop` is set, the mission is done or
-// max_seconds pass; then hovers, flushes and closes every log. Throws
-// doac::Error for bad input (video, models, vehicle URL, config).
+// Runs until the video ends, `stop` is set, the mission is done, the
+// supervisor hands the vehicle to the autopilot (return / land) or
+// max_seconds pass; then hovers, flushes and closes every log and writes
+// fly_summary.json. Throws doac::Error for bad input (video, models, vehicle
+// URL, config, --takeoff), a refused or interrupted take-off, and, after the
+// summary is written, for a perception or control-loop error.
 FlySummary RunFly(const FlyOptions& opts);
 
 // Percentile (0..100) of `v` by linear interpolation; -1 when empty.

@@ -128,11 +128,13 @@ TEST(Fly, StalePerceptionWatchdogHovers) {
   o.make_perceiver = [] { return std::make_unique<SlowPerceiver>(); };
   o.max_seconds = 2.5;
   const FlySummary s = RunFly(o);
-  EXPECT_NE(s.watchdogs.find("stale_perception"), std::string::npos) << s.watchdogs;
+  // The failsafe supervisor holds, and says why.
+  EXPECT_NE(s.failsafe.find("stale_perception"), std::string::npos) << s.failsafe;
+  EXPECT_NE(s.failsafe.find("hold"), std::string::npos) << s.failsafe;
   EXPECT_GT(s.hover_commands, 10);
   EXPECT_GT(s.frames_dropped, 10);  // capture kept running: newest frame only
-  const std::string log = ReadFile(o.out_dir + "/safety.csv");
-  EXPECT_NE(log.find("stale_perception,0.000,0.000,0.000,0.000"), std::string::npos);
+  const std::string log = ReadFile(o.out_dir + "/failsafe.log");
+  EXPECT_NE(log.find("action hold<-continue cause=stale_perception"), std::string::npos) << log;
 }
 
 TEST(Fly, SignalStopsCleanly) {
@@ -160,7 +162,7 @@ TEST(Fly, AbortHoversAndPausesTheMission) {
   o.max_seconds = 1.5;
   const FlySummary s = RunFly(o);
   EXPECT_EQ(s.hover_commands, s.commands);
-  EXPECT_NE(s.watchdogs.find("abort"), std::string::npos);
+  EXPECT_NE(s.failsafe.find("operator_abort"), std::string::npos) << s.failsafe;
   // Paused: the controller saw no frame, so events.csv holds only its header.
   const std::string events = ReadFile(o.out_dir + "/events.csv");
   EXPECT_EQ(std::count(events.begin(), events.end(), '\n'), 1);

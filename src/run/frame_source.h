@@ -53,6 +53,10 @@ class FrameSource {
   virtual std::vector<std::string> ClassNames() const = 0;
   // Why Next() returned false: "source_end", "video_end", "duration", ...
   virtual std::string EndReason() const { return "source_end"; }
+  // Loop clock of the newest video frame received (perceived or not), for
+  // the failsafe's video-stall watch; a negative value when the source has
+  // no video stream of its own to stall (replay, simulation).
+  virtual double LastFrameS() { return -1; }
 };
 
 }  // namespace doac

@@ -80,15 +80,27 @@ LiveSource::LiveSource(std::unique_ptr<VideoSource> video, std::unique_ptr<Perce
       telemetry_(std::move(telemetry)),
       cfg_(cfg),
       box_(std::make_unique<Mailboxes>()) {
+  last_frame_s_ = MonotonicSeconds();  // grace at start: the first frame is on its way
   capture_ = std::thread([this] {
     int64_t drops = 0;
     while (!quit_) {
       Arrived a;
-      if (!video_->Read(&a.frame)) {
+      bool got = false;
+      try {
+        got = video_->Read(&a.frame);
+      } catch (const std::exception& e) {
+        // Never out of this thread: the flight holds, and reading goes on.
+        ++video_errors_;
+        if (cfg_.on_video_error) cfg_.on_video_error(e.what());
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        continue;
+      }
+      if (!got) {
         video_ended_ = true;
         break;
       }
       a.arrival_s = MonotonicSeconds();
+      last_frame_s_ = a.arrival_s;
       if (telemetry_) a.telemetry = telemetry_();
       a.dropped_before = drops;
       ++frames_in_;

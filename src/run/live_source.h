@@ -30,6 +30,10 @@ namespace doac {
 struct LiveSourceConfig {
   double control_hz = 30;     // tick rate
   size_t image_history = 90;  // perceived frames whose images are kept
+  // Called on the capture thread when reading the video throws (an RTSP
+  // read error); the thread then keeps reading, so a stream that recovers
+  // flies on. Live flight hands it to the FailsafeSupervisor (video_error).
+  std::function<void(const std::string&)> on_video_error;
 };
 
 class LiveSource : public FrameSource {
@@ -46,10 +50,12 @@ class LiveSource : public FrameSource {
   cv::Mat ImageOf(int64_t frame_idx) override;
   std::vector<std::string> ClassNames() const override { return perceiver_->DetClasses(); }
   std::string EndReason() const override { return "video_end"; }
+  double LastFrameS() override { return last_frame_s_; }
 
   // Stops the threads (idempotent); Next() then ends.
   void Stop();
   int64_t frames_in() const { return frames_in_; }
+  int64_t video_errors() const { return video_errors_; }
   // Frames skipped because perception was busy, plus the stream's own drops.
   int64_t frames_dropped() const;
   // The perception error that ended the source, "" when none.
@@ -65,7 +71,8 @@ class LiveSource : public FrameSource {
   std::atomic<bool> quit_{false}, video_ended_{false}, perception_done_{false};
   std::atomic<bool> perception_failed_{false};
   std::string perception_error_;
-  std::atomic<int64_t> frames_in_{0}, dropped_{0};
+  std::atomic<int64_t> frames_in_{0}, dropped_{0}, video_errors_{0};
+  std::atomic<double> last_frame_s_{0};
   std::thread capture_, perception_;
   bool first_ = true;
   std::chrono::steady_clock::time_point next_;

@@ -4,10 +4,13 @@
 #include <deque>
 #include <filesystem>
 #include <mutex>
+#include <set>
 
+#include "core/async_sink.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "run/events_log.h"
+#include "vehicle/flight_guard.h"
 
 namespace doac {
 namespace {
@@ -31,6 +34,10 @@ struct Outputs {
   std::unique_ptr<EventsLog> events;
   std::unique_ptr<CaptureWriter> captures;
   std::unique_ptr<LineWriter> safety;
+  // async_captures: capture files are written by this sink, which never
+  // blocks the loop (a slow disk drops and counts; a failing one is the
+  // supervisor's sink_error).
+  std::unique_ptr<AsyncSink> sink;
 
   Outputs(const MissionLoopOptions& o) {
     if (o.out_dir.empty()) return;
@@ -39,14 +46,36 @@ struct Outputs {
     events = std::make_unique<EventsLog>((dir / "events.csv").string());
     CaptureWriterOptions wo;
     wo.dir = (dir / "captures").string();
-    wo.async = o.async_captures;
     captures = std::make_unique<CaptureWriter>(wo);
+    if (o.async_captures) {
+      AsyncSinkOptions so;
+      so.name = wo.dir;
+      so.max_queue = 16;
+      sink = std::make_unique<AsyncSink>(so);
+    }
     if (o.vehicle) {
       safety = std::make_unique<LineWriter>(
           (dir / "safety.csv").string(), "t_s,frame_idx,flags,forward,lateral,vertical,yaw_rate");
     }
   }
+  // Writes (sync) or queues (async) one capture; returns its files, or none
+  // when the sink had to drop it.
+  CaptureFiles WriteCapture(const CaptureRecord& rec, const cv::Mat& image,
+                            const std::function<void(const std::string&)>& log) {
+    if (!sink) return captures->Write(rec, image);
+    const CaptureFiles f = captures->PathsFor(rec, !image.empty());
+    CaptureWriter* w = captures.get();
+    if (sink->Post([w, rec, img = image.clone()] { w->Write(rec, img); })) return f;
+    log("capture of frame " + std::to_string(rec.frame_idx) +
+        " dropped: the capture writer is behind (" + std::to_string(sink->dropped()) +
+        " dropped so far)");
+    return CaptureFiles{};
+  }
   void Close() {
+    if (sink) {
+      sink->Flush();
+      if (sink->failed()) throw Error(sink->error());
+    }
     if (captures) captures->Flush();
     if (events) events->Close();
     if (safety) safety->Close();
@@ -75,7 +104,22 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
   std::optional<FrameInput> newest;  // the newest perceived frame (for ranging)
   std::optional<Observation> obs;
   Command held;  // the newest command, held between perceived frames
-  bool finished = false, battery_handled = false;
+  bool finished = false;
+
+  // With a vehicle the failsafe supervisor decides first, every tick.
+  std::unique_ptr<FailsafeSupervisor> own_supervisor;
+  FailsafeSupervisor* supervisor = opts.supervisor;
+  std::unique_ptr<FlightGuard> guard;
+  std::set<std::string> failsafe_seen;
+  if (vehicle) {
+    if (!supervisor) {
+      own_supervisor = std::make_unique<FailsafeSupervisor>(
+          FailsafeFromSafety(safety),
+          [log = opts.log](const FailsafeEvent& e) { log("failsafe: " + e.ToLine()); });
+      supervisor = own_supervisor.get();
+    }
+    guard = std::make_unique<FlightGuard>(vehicle, supervisor);
+  }
 
   try {
     while (true) {
@@ -104,19 +148,36 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
         ev.observation = &*obs;
       }
 
-      // The vehicle's side of this tick. The heartbeat's age is taken on the
-      // vehicle's own clock and moved to the loop clock.
+      // The vehicle's side of this tick: the supervisor first (which also
+      // moves the heartbeat's age from the vehicle's clock to the loop's).
       GuardInputs g;
       g.now_s = now;
       g.abort = Set(opts.abort);
       g.last_perception_s = last_perception_s;
       bool paused = g.abort;
+      bool may_send = true;
+      FailsafeDecision fd;
       if (vehicle) {
-        const VehicleStatus vs = vehicle->GetStatus();
-        g.telemetry = vehicle->GetTelemetry();
-        g.last_heartbeat_s =
-            vs.last_heartbeat_s < 0 ? -1e9 : now - (vehicle->Now() - vs.last_heartbeat_s);
-        paused = paused || now - g.last_heartbeat_s > safety.heartbeat_timeout_s;
+        if (opts.reengage && opts.reengage->exchange(false)) supervisor->Reengage();
+        LoopState ls;
+        ls.now_s = now;
+        ls.last_perception_s = last_perception_s;
+        ls.last_frame_s = source->LastFrameS();
+        ls.watch_video = ls.last_frame_s >= 0;
+        ls.abort = g.abort;
+        if (files.sink && files.sink->failed()) {
+          supervisor->Report(FailsafeCondition::kSinkError, files.sink->error());
+        }
+        FailsafeInputs fi;
+        fd = guard->Check(ls, &fi);
+        g.telemetry = fi.telemetry;
+        g.last_heartbeat_s = fi.last_heartbeat_s;
+        may_send = guard->Enforce(fd, now);
+        paused = !may_send;
+        if (!fd.may_command) failsafe_seen.insert("yield");
+        if (fd.action != FailsafeAction::kContinue)
+          failsafe_seen.insert(FailsafeActionName(fd.action));
+        for (FailsafeCondition c : fd.active) failsafe_seen.insert(FailsafeConditionName(c));
       } else if (obs && obs->frame.telemetry) {
         g.telemetry = *obs->frame.telemetry;
       }
@@ -136,11 +197,12 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
         ev.output = &out;
       }
 
-      // The command path.
+      // The command path, while the supervisor lets the mission command;
+      // otherwise the guard has sent its hover (or, yielded, nothing).
       SafetyResult sr;
-      if (vehicle) {
+      if (vehicle && may_send) {
         g.frame = newest ? &*newest : nullptr;
-        sr = path.Guard(paused || finished ? Command{} : held, g, vehicle);
+        sr = path.Guard(finished ? Command{} : held, g, vehicle);
         ++res.commands;
         if (sr.hover) ++res.hover_commands;
         if (sr.flags != kSafeOk && !(sr.flags & kStalePerception)) ++res.limited_ticks;
@@ -152,6 +214,11 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
               sr.Describe() + "," + Fixed(sr.cmd.forward, 3) + "," + Fixed(sr.cmd.lateral, 3) +
               "," + Fixed(sr.cmd.vertical, 3) + "," + Fixed(sr.cmd.yaw_rate, 3));
         }
+      } else if (vehicle && fd.may_command && !guard->handed_off()) {
+        sr.hover = true;  // the guard's hold
+        ++res.commands;
+        ++res.hover_commands;
+        ev.sent = &sr;
       }
 
       if (stepped) {
@@ -185,7 +252,7 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
                           ? obs->image
                           : source->ImageOf(shot->frame_idx);
             }
-            c.files = files.captures->Write(c.record, image);
+            c.files = files.WriteCapture(c.record, image, opts.log);
           }
           res.captures.push_back(c);
           for (MissionObserver* o : opts.observers) o->OnCapture(res.captures.back());
@@ -193,15 +260,9 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
       }
       for (MissionObserver* o : opts.observers) o->OnFrame(ev);
 
-      if (vehicle && (sr.flags & kBatteryLow) && !battery_handled) {
-        battery_handled = true;
-        const std::string& act = safety.battery_action;
-        if (act == "return") vehicle->ReturnToLaunch();
-        if (act == "land") vehicle->Land();
-        if (act != "hover") {
-          res.end_reason = "battery";
-          break;
-        }
+      if (vehicle && guard->handed_off()) {  // return / land: the autopilot flies now
+        res.end_reason = std::string("failsafe_") + FailsafeActionName(fd.action);
+        break;
       }
       if (stepped && ctl->Done()) {
         if (opts.when_done == WhenDone::kStop) {
@@ -216,13 +277,34 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
         held = Command{};
       }
     }
+  } catch (const std::exception& e) {
+    if (!vehicle) throw;
+    guard->OnControlError(e.what());  // hover first
+    if (!opts.hold_on_error) throw;
+    res.end_reason = "control_error";
+    res.error = e.what();
+    opts.log(std::string("control loop: ") + e.what() + "; holding, closing every file");
   } catch (...) {
     if (vehicle) vehicle->Hover();
     throw;
   }
-  if (vehicle && res.end_reason != "battery") vehicle->Hover();
+  if (vehicle && !guard->handed_off() && !guard->yielded()) vehicle->Hover();
+  if (files.sink) res.captures_dropped = static_cast<int64_t>(files.sink->dropped());
+  for (const std::string& f : failsafe_seen) {
+    res.failsafe += (res.failsafe.empty() ? "" : "|") + f;
+  }
   res.seconds = source->Now() - t0;
-  files.Close();
+  if (opts.hold_on_error && vehicle) {
+    try {
+      files.Close();
+    } catch (const std::exception& e) {  // e.g. the disk filled: keep what is finished
+      if (res.error.empty()) res.error = e.what();
+      if (res.end_reason != "control_error") res.end_reason = "control_error";
+      opts.log(std::string("closing the mission files: ") + e.what());
+    }
+  } else {
+    files.Close();
+  }
   for (MissionObserver* o : opts.observers) o->OnEnd(res);
   return res;
 }

@@ -38,6 +38,7 @@
 #include "run/capture_record.h"
 #include "run/command_path.h"
 #include "run/frame_source.h"
+#include "vehicle/failsafe.h"
 #include "vehicle/safety.h"
 #include "vehicle/vehicle.h"
 
@@ -70,12 +71,18 @@ struct MissionResult {
   int64_t commands = 0;          // commands sent to the vehicle
   int64_t hover_commands = 0;    // of those, forced to zero by a watchdog
   int64_t limited_ticks = 0;     // the limiter changed the command (stale perception aside)
+  int64_t captures_dropped = 0;  // async_captures: captures the sink had no room for
   unsigned flags_seen = 0;       // every SafetyFlag raised
   std::vector<MissionCapture> captures;
   std::vector<double> latency_ms;     // per stepped frame (events.csv latency_ms)
   std::vector<double> perception_ms;  // per observation: available -> perceived
-  std::string end_reason;  // the source's (EndReason), "signal", "max_seconds", "battery", "done"
-  double seconds = 0;      // loop clock from start to end
+  // The source's (EndReason), "signal", "max_seconds", "done", "failsafe_return" /
+  // "failsafe_land" (the supervisor handed the vehicle to the autopilot),
+  // "control_error" (hold_on_error: the loop threw; `error` says what).
+  std::string end_reason;
+  std::string error;
+  std::string failsafe;  // every failsafe action and condition seen, "|"-joined
+  double seconds = 0;    // loop clock from start to end
 };
 
 // Pluggable watchers of a mission (the simulator's ground truth, a live
@@ -113,6 +120,19 @@ struct MissionLoopOptions {
   size_t history_frames = 2000;              // frames kept for captures that name an earlier frame
   std::vector<MissionObserver*> observers;
   std::function<void(const std::string&)> log;  // warnings; default stderr
+  // With a vehicle every tick asks this supervisor first and a FlightGuard
+  // carries out its decision (vehicle/flight_guard.h): hold pauses the
+  // mission, return / land end it ("failsafe_return" / "failsafe_land"), a
+  // pilot takeover sends nothing until re-engaged. Null: one is made from
+  // command_path.safety, logging its events through `log`.
+  FailsafeSupervisor* supervisor = nullptr;
+  // Set (e.g. by SIGUSR2) to re-engage after a pilot takeover; cleared here.
+  std::atomic<bool>* reengage = nullptr;
+  // With a vehicle: a throw inside a tick (a log line, a capture error, an
+  // observer) hovers, reports control_error to the supervisor, closes every
+  // file and ends the mission with end_reason "control_error" instead of
+  // rethrowing (live flight, which still writes its summary).
+  bool hold_on_error = false;
 };
 
 // Runs the mission until the source ends or a stop condition holds, then

@@ -26,7 +26,7 @@ std::string Scratch(const std::string& name) {
 
 Telemetry TelAt(double lat) {
   Telemetry t;
-  t.has_gps = true;
+  t.has_gps = t.has_local = true;
   t.lat_deg = lat;
   t.lon_deg = 36.9;
   t.alt_rel_m = 20;
@@ -83,14 +83,16 @@ class RecordingVehicle : public Vehicle {
     return s;
   }
   void SendVelocity(const Command& c) override { sent.push_back(c); }
-  void Hover() override { ++hovers; }
   void TriggerCamera() override { ++triggers; }
-  bool Takeoff(double) override { return true; }
-  bool Land() override { return true; }
-  bool ReturnToLaunch() override { return true; }
+  VehicleResult StartOffboard() override { return VehicleResult::Ok(); }
+  VehicleResult StopOffboard() override { return VehicleResult::Ok(); }
+  VehicleResult Engage() override { return VehicleResult::Ok(); }
+  VehicleResult HoldPosition() override { return VehicleResult::Ok(); }
+  VehicleResult Land() override { return VehicleResult::Ok(); }
+  VehicleResult ReturnToLaunch() override { return VehicleResult::Ok(); }
   double Now() override { return 1000; }  // its own clock: only ages count
   std::vector<Command> sent;
-  int hovers = 0, triggers = 0;
+  int triggers = 0;
 };
 
 // Moves forward; on frame `fire` captures the box of frame `named`.
@@ -163,12 +165,12 @@ TEST(MissionLoop, EveryCommandGoesThroughTheCommandPathToTheVehicle) {
   MissionLoopOptions o = Options(&v, "", [] { return new Scripted(99, 0); });
   o.command_path.safety.max_speed_mps = 0.5;  // the limiter clamps forward 1 -> 0.5
   const MissionResult r = RunMission(&src, o);
-  ASSERT_EQ(v.sent.size(), 5u);
-  for (const Command& c : v.sent) EXPECT_FLOAT_EQ(c.forward, 0.5f);
+  ASSERT_EQ(v.sent.size(), 6u);
+  for (int i = 0; i < 5; ++i) EXPECT_FLOAT_EQ(v.sent[i].forward, 0.5f);
+  EXPECT_TRUE(v.sent.back().IsZero());  // the hover at the end
   EXPECT_EQ(r.commands, 5);
   EXPECT_EQ(r.limited_ticks, 5);
   EXPECT_TRUE(r.flags_seen & kClampSpeed);
-  EXPECT_EQ(v.hovers, 1);  // the end
 }
 
 TEST(MissionLoop, LatencyIsAvailableToCommandOnTheLoopClock) {
@@ -221,7 +223,7 @@ TEST(MissionLoop, ObserversAreAListAndWhenDoneHovers) {
     EXPECT_TRUE(c->last_sent.IsZero());
   }
   EXPECT_EQ(r.ticks, 10);
-  ASSERT_EQ(v.sent.size(), 10u);
+  ASSERT_EQ(v.sent.size(), 11u);  // 10 ticks and the hover at the end
   EXPECT_FLOAT_EQ(v.sent[0].forward, 1);
   EXPECT_TRUE(v.sent[1].IsZero());  // the capture frame
   EXPECT_TRUE(v.sent[5].IsZero());

@@ -18,31 +18,43 @@ class LocalPlant::WorldVehicle : public Vehicle {
     s.connected = true;
     s.armed = true;
     s.in_control = mode_ == "SIM";
+    s.streaming = streaming_;
     s.last_heartbeat_s = world_->t();
     s.mode = mode_;
     return s;
   }
-  void SendVelocity(const Command& cmd) override { cmd_ = cmd; }
-  void Hover() override { cmd_ = Command{}; }
+  void SendVelocity(const Command& cmd) override {
+    if (streaming_) cmd_ = cmd;
+  }
   void TriggerCamera() override { ++triggers_; }
-  bool Takeoff(double) override { return true; }  // starts airborne
-  bool Land() override {
-    mode_ = "LAND";
-    cmd_ = Command{};
-    return true;
+  VehicleResult StartOffboard() override {
+    streaming_ = true;
+    return VehicleResult::Ok();
   }
-  bool ReturnToLaunch() override {
-    mode_ = "RTL";
+  VehicleResult StopOffboard() override {
+    streaming_ = false;
     cmd_ = Command{};
-    return true;
+    return VehicleResult::Ok();
   }
+  VehicleResult Engage() override {  // starts airborne, in control
+    mode_ = "SIM";
+    return StartOffboard();
+  }
+  VehicleResult HoldPosition() override { return Switch("HOLD"); }
+  VehicleResult Land() override { return Switch("LAND"); }
+  VehicleResult ReturnToLaunch() override { return Switch("RTL"); }
   double Now() override { return world_->t(); }
   const Command& command() const { return cmd_; }
   int triggers() const { return triggers_; }
 
  private:
+  VehicleResult Switch(const std::string& mode) {
+    mode_ = mode;
+    return StopOffboard();
+  }
   const sim::World* world_;
   Command cmd_;
+  bool streaming_ = true;
   std::string mode_ = "SIM";
   int triggers_ = 0;
 };
@@ -63,14 +75,18 @@ class SitlPlant::Lockstep : public Vehicle {
   VehicleStatus GetStatus() override { return v_->GetStatus(); }
   void SendVelocity(const Command& cmd) override {
     before_ = ap_->setpoints_received();
-    sent_ = true;
+    sent_ = v_->GetStatus().streaming;  // a stopped stream sends nothing to wait for
     v_->SendVelocity(cmd);
   }
-  void Hover() override { v_->Hover(); }
   void TriggerCamera() override { v_->TriggerCamera(); }
-  bool Takeoff(double alt_m) override { return v_->Takeoff(alt_m); }
-  bool Land() override { return v_->Land(); }
-  bool ReturnToLaunch() override { return v_->ReturnToLaunch(); }
+  VehicleResult StartOffboard() override { return v_->StartOffboard(); }
+  VehicleResult StopOffboard() override { return v_->StopOffboard(); }
+  VehicleResult Engage() override { return v_->Engage(); }
+  VehicleResult BeginClimb(double alt_m) override { return v_->BeginClimb(alt_m); }
+  bool AutopilotClimbs() override { return v_->AutopilotClimbs(); }
+  VehicleResult HoldPosition() override { return v_->HoldPosition(); }
+  VehicleResult Land() override { return v_->Land(); }
+  VehicleResult ReturnToLaunch() override { return v_->ReturnToLaunch(); }
   double Now() override { return v_->Now(); }
   // True once per sent setpoint: the count it must exceed.
   bool TakePending(uint64_t* before) {

@@ -106,11 +106,7 @@ SafetyResult SafetyLimiter::Filter(const Command& desired, const SafetyInputs& i
   if (in.abort) r.flags |= kAbort;
   if (in.now_s - in.last_perception_s > cfg_.perception_timeout_s) r.flags |= kStalePerception;
   if (in.now_s - in.last_heartbeat_s > cfg_.heartbeat_timeout_s) r.flags |= kLinkLost;
-  if (std::isfinite(in.telemetry.battery_frac) &&
-      in.telemetry.battery_frac < cfg_.battery_reserve_frac) {
-    // The caller carries out battery_action (return / land); until then, hold.
-    r.flags |= kBatteryLow;
-  }
+  // Battery is the FailsafeSupervisor's alone (return / land / hold).
   if (r.flags) {
     r.cmd = Command{};
     r.hover = true;

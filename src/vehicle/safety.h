@@ -43,7 +43,7 @@ enum SafetyFlag : unsigned {
   kStalePerception = 1u << 7,
   kLinkLost = 1u << 8,
   kAbort = 1u << 9,
-  kBatteryLow = 1u << 10,
+  kBatteryLow = 1u << 10,      // no longer raised: battery is the FailsafeSupervisor's
   kInvalidCommand = 1u << 11,  // a non-finite command (a bug upstream): hover
   kNoAltitude = 1u << 12,      // altitude unknown: band off, vertical motion blocked
   kNoPosition = 1u << 13,      // local position unknown: geofence off

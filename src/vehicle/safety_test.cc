@@ -183,13 +183,15 @@ TEST(Safety, AbortHovers) {
   EXPECT_TRUE(r.flags & kAbort);
 }
 
-TEST(Safety, LowBatteryStopsMotionAndFlags) {
+// Battery is handled once, by the FailsafeSupervisor (failsafe_test), not
+// by a hover here that would race its return / land.
+TEST(Safety, LowBatteryIsTheSupervisorsNotTheLimiters) {
   SafetyLimiter lim{SafetyConfig{}};
   SafetyInputs in = Fresh();
   in.telemetry.battery_frac = 0.1;
   const SafetyResult r = lim.Filter(Cmd(1, 0, 0, 0), in);
-  EXPECT_TRUE(r.flags & kBatteryLow);
-  EXPECT_TRUE(r.cmd.IsZero());
+  EXPECT_FALSE(r.flags & kBatteryLow);
+  EXPECT_FLOAT_EQ(r.cmd.forward, 1);
 }
 
 TEST(Safety, NanCommandNeverPasses) {
