@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "core/types.h"
+#include "media/video_source.h"
 
 namespace doac {
 
@@ -57,6 +58,9 @@ class FrameSource {
   // the failsafe's video-stall watch; a negative value when the source has
   // no video stream of its own to stall (replay, simulation).
   virtual double LastFrameS() { return -1; }
+  // Frames decoded against frames the container declares (recorded video);
+  // empty for sources without a container.
+  virtual DecodeStats decode_stats() const { return {}; }
 };
 
 }  // namespace doac

@@ -42,6 +42,7 @@ struct Outputs {
   Outputs(const MissionLoopOptions& o) {
     if (o.out_dir.empty()) return;
     MakeDirs(o.out_dir);
+    RemoveStaleTemps(o.out_dir);  // left by a mission that died mid-write
     const std::filesystem::path dir(o.out_dir);
     events = std::make_unique<EventsLog>((dir / "events.csv").string());
     CaptureWriterOptions wo;
@@ -251,6 +252,10 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
               image = shot->frame_idx == obs->frame.frame_idx && !obs->image.empty()
                           ? obs->image
                           : source->ImageOf(shot->frame_idx);
+              if (image.empty() && !obs->image.empty()) {
+                opts.log("capture of frame " + std::to_string(shot->frame_idx) +
+                         ": the source no longer holds its image; JSON record only");
+              }
             }
             c.files = files.WriteCapture(c.record, image, opts.log);
           }
