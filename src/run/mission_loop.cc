@@ -284,7 +284,13 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
     }
   } catch (const std::exception& e) {
     if (!vehicle) throw;
-    guard->OnControlError(e.what());  // hover first
+    LoopState ls;
+    ls.now_s = source->Now();
+    ls.last_perception_s = last_perception_s;
+    ls.last_frame_s = source->LastFrameS();
+    ls.watch_video = ls.last_frame_s >= 0;
+    ls.abort = Set(opts.abort);
+    guard->OnControlError(e.what(), ls);  // hold (logged), hover first
     if (!opts.hold_on_error) throw;
     res.end_reason = "control_error";
     res.error = e.what();

@@ -72,9 +72,13 @@ bool FlightGuard::Enforce(const FailsafeDecision& d, double now_s) {
   return false;
 }
 
-void FlightGuard::OnControlError(const std::string& what) {
-  vehicle_->Hover();
+void FlightGuard::OnControlError(const std::string& what, const LoopState& loop) {
   supervisor_->Report(FailsafeCondition::kControlError, what);
+  try {
+    Enforce(Check(loop), loop.now_s);  // control_error holds: the hover goes out
+  } catch (...) {
+    vehicle_->Hover();  // whatever failed, never leave the last command flying
+  }
 }
 
 }  // namespace doac

@@ -52,8 +52,9 @@ class FlightGuard {
   FailsafeDecision Check(const LoopState& loop, FailsafeInputs* used = nullptr);
   // Carries out `d` (see above). True when the loop may send its command.
   bool Enforce(const FailsafeDecision& d, double now_s);
-  // The control loop threw: hover, and the supervisor holds (control_error).
-  void OnControlError(const std::string& what);
+  // The control loop threw: the supervisor holds (control_error, logged
+  // with its cause) and the hover goes out. `loop` is the state now.
+  void OnControlError(const std::string& what, const LoopState& loop);
 
   // The result of the newest return / land command (ok before any).
   const VehicleResult& last_command() const { return last_command_; }

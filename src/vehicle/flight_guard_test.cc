@@ -21,6 +21,12 @@ class FlightGuardTest : public ::testing::Test {
   }
   // One control period with fresh perception and video; true when the loop
   // may send its own command (which it then does, like a mission would).
+  bool Logged(const std::string& needle) const {
+    for (const std::string& l : log_) {
+      if (l.find(needle) != std::string::npos) return true;
+    }
+    return false;
+  }
   bool Tick(double dt = 0.05) {
     clock_.Advance(dt);
     LoopState s;
@@ -125,8 +131,12 @@ TEST_F(FlightGuardTest, PilotTakeoverStopsStreamingUntilReengaged) {
 
 TEST_F(FlightGuardTest, ControlErrorHoversAndLatches) {
   Tick();
-  guard_.OnControlError("controller: bad state");
+  LoopState now;
+  now.now_s = clock_.Now();
+  now.last_perception_s = now.last_frame_s = now.now_s;
+  guard_.OnControlError("controller: bad state", now);
   EXPECT_TRUE(vehicle_.cmd().IsZero());
+  EXPECT_TRUE(Logged("action hold<-continue cause=control_error controller: bad state"));
   EXPECT_FALSE(Tick());
   EXPECT_EQ(decision_.cause, FailsafeCondition::kControlError);
   EXPECT_FALSE(Tick());
