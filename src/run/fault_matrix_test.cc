@@ -11,6 +11,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -41,7 +42,7 @@ std::string Scratch(const std::string& name) {
 
 // What doac sent, with times, shared beyond the vehicle's lifetime.
 struct SentLog {
-  enum Kind { kSetpoint, kReturn, kLand, kStop };
+  enum Kind { kSetpoint, kReturn, kLand, kStop, kModeLost };
   struct Entry {
     double t;
     Kind kind;
@@ -71,7 +72,12 @@ class RecordingVehicle : public Vehicle {
   RecordingVehicle(std::unique_ptr<MavlinkVehicle> v, std::shared_ptr<SentLog> log)
       : v_(std::move(v)), log_(std::move(log)) {}
   Telemetry GetTelemetry() override { return v_->GetTelemetry(); }
-  VehicleStatus GetStatus() override { return v_->GetStatus(); }
+  VehicleStatus GetStatus() override {
+    const VehicleStatus s = v_->GetStatus();
+    if (in_control_ && !s.in_control) log_->Add(SentLog::kModeLost);  // a heartbeat said so
+    in_control_ = s.in_control;
+    return s;
+  }
   void SendVelocity(const Command& c) override {
     const bool on = v_->GetStatus().streaming;
     v_->SendVelocity(c);
@@ -99,6 +105,7 @@ class RecordingVehicle : public Vehicle {
  private:
   std::unique_ptr<MavlinkVehicle> v_;
   std::shared_ptr<SentLog> log_;
+  bool in_control_ = false;
 };
 
 // Switches shared by the faulty parts and the injector.
@@ -181,6 +188,7 @@ struct Outcome {
   std::string cause;
   double react_s = -1;  // fault -> first setpoint / command of that action
   int setpoints_after_stop = 0;
+  double seen_to_stop_s = -1;  // the vehicle reported the mode -> doac stopped commanding
   FlySummary summary;
   std::string error;  // RunFly's exception, if any
 };
@@ -275,8 +283,9 @@ Outcome Fly(const std::string& name, const std::function<void(SimAutopilot*, Fau
     }
   }
   std::lock_guard<std::mutex> lock(log->mu);
-  double t_stop = -1;
+  double t_stop = -1, t_mode_lost = -1;
   for (const SentLog::Entry& e : log->entries) {
+    if (e.kind == SentLog::kModeLost && e.t >= t_fault && t_mode_lost < 0) t_mode_lost = e.t;
     if (t_action < 0 || e.t < t_action - 1e-3) continue;
     const bool hit = (out.action == "hold" && e.kind == SentLog::kSetpoint && e.cmd.IsZero()) ||
                      (out.action == "return" && e.kind == SentLog::kReturn) ||
@@ -288,8 +297,10 @@ Outcome Fly(const std::string& name, const std::function<void(SimAutopilot*, Fau
     }
     if (t_stop >= 0 && e.kind == SentLog::kSetpoint && e.t > t_stop) ++out.setpoints_after_stop;
   }
-  std::printf("FAULT_MATRIX|%s|%s|%s|%.0f ms\n", name.c_str(), out.action.c_str(),
-              out.cause.c_str(), 1000 * out.react_s);
+  if (t_stop >= 0 && t_mode_lost >= 0) out.seen_to_stop_s = t_stop - t_mode_lost;
+  std::filesystem::remove_all(dir);
+  std::printf("FAULT_MATRIX|%s|%s|%s|%.0f ms|%.0f ms\n", name.c_str(), out.action.c_str(),
+              out.cause.c_str(), 1000 * out.react_s, 1000 * out.seen_to_stop_s);
   return out;
 }
 
@@ -377,6 +388,8 @@ TEST(FaultMatrix, PilotTakeoverStopsCommanding) {
   EXPECT_EQ(o.action, "yield");
   EXPECT_EQ(o.cause, "pilot_takeover");
   EXPECT_LT(o.react_s, 1.0 + 0.1);  // the next heartbeat (1 Hz) reports the switch
+  EXPECT_GE(o.seen_to_stop_s, 0);
+  EXPECT_LE(o.seen_to_stop_s, 1.0 / 30 + 0.01);  // then within one control period
   EXPECT_EQ(o.setpoints_after_stop, 0);
 }
 
