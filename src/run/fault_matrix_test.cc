@@ -115,6 +115,7 @@ struct Faults {
   std::atomic<bool> video_stalls{false};
   std::atomic<bool> abort{false};
   std::atomic<bool> throw_in_loop{false};
+  std::atomic<bool> perception_throws{false};
   std::mutex mu;
   std::condition_variable cv;
   // Sets a switch and wakes whoever waits on it.
@@ -138,6 +139,11 @@ class FreezablePerceiver : public Perceiver {
   FreezablePerceiver(std::unique_ptr<Perceiver> p, Faults* f) : p_(std::move(p)), f_(f) {}
   std::vector<Detection> Process(const cv::Mat& bgr) override {
     f_->WaitWhile(f_->freeze_perception);
+    if (f_->perception_throws) {  // as TorchScript does: many lines
+      throw std::runtime_error(
+          "The following operation failed in the TorchScript interpreter.\n"
+          "Traceback of TorchScript (most recent call last):\n  File \"code/__torch__.py\"");
+    }
     return p_->Process(bgr);
   }
   const std::vector<std::string>& DetClasses() const override { return p_->DetClasses(); }
@@ -190,7 +196,8 @@ struct Outcome {
   int setpoints_after_stop = 0;
   double seen_to_stop_s = -1;  // the vehicle reported the mode -> doac stopped commanding
   FlySummary summary;
-  std::string error;  // RunFly's exception, if any
+  std::string error;         // RunFly's exception, if any
+  std::string summary_json;  // fly_summary.json as written
 };
 
 // Flies a mission, injects a fault once doac has commanded for 1.5 s, and
@@ -298,6 +305,9 @@ Outcome Fly(const std::string& name, const std::function<void(SimAutopilot*, Fau
     if (t_stop >= 0 && e.kind == SentLog::kSetpoint && e.t > t_stop) ++out.setpoints_after_stop;
   }
   if (t_stop >= 0 && t_mode_lost >= 0) out.seen_to_stop_s = t_stop - t_mode_lost;
+  if (std::filesystem::exists(o.out_dir + "/fly_summary.json")) {
+    out.summary_json = ReadFile(o.out_dir + "/fly_summary.json");
+  }
   std::filesystem::remove_all(dir);
   std::printf("FAULT_MATRIX|%s|%s|%s|%.0f ms|%.0f ms\n", name.c_str(), out.action.c_str(),
               out.cause.c_str(), 1000 * out.react_s, 1000 * out.seen_to_stop_s);
@@ -409,6 +419,17 @@ TEST(FaultMatrix, ControlLoopErrorHoversAndWritesTheSummary) {
   EXPECT_EQ(o.action, "hold");
   EXPECT_EQ(o.cause, "control_error");
   EXPECT_LT(o.react_s, 0.1);
+}
+
+TEST(FaultMatrix, AModelThatThrowsEndsWithASummaryAndOneLineNamingIt) {
+  const Outcome o =
+      Fly("model_throws", [](SimAutopilot*, Faults* f) { f->perception_throws = true; });
+  EXPECT_NE(o.error.find("perception: "), std::string::npos) << o.error;
+  EXPECT_NE(o.error.find("red_blob.torchscript: The following operation failed"), std::string::npos)
+      << o.error;
+  EXPECT_EQ(o.error.find('\n'), std::string::npos) << o.error;
+  ASSERT_FALSE(o.summary_json.empty());
+  EXPECT_EQ(Json::parse(o.summary_json).at("end_reason"), "perception_error");
 }
 
 }  // namespace
