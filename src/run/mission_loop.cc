@@ -284,6 +284,10 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
     }
   } catch (const std::exception& e) {
     if (!vehicle) throw;
+    if (!opts.hold_on_error) {  // simulation: hover, and the error is the caller's
+      vehicle->Hover();
+      throw;
+    }
     LoopState ls;
     ls.now_s = source->Now();
     ls.last_perception_s = last_perception_s;
@@ -291,7 +295,6 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
     ls.watch_video = ls.last_frame_s >= 0;
     ls.abort = Set(opts.abort);
     guard->OnControlError(e.what(), ls);  // hold (logged), hover first
-    if (!opts.hold_on_error) throw;
     res.end_reason = "control_error";
     res.error = e.what();
     opts.log(std::string("control loop: ") + e.what() + "; holding, closing every file");
