@@ -25,6 +25,7 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EXIV2 REQUIRED IMPORTED_TARGET exiv2)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 if(DOAC_BUILD_TESTS)
   enable_testing()
@@ -68,6 +69,7 @@ endfunction()
 doac_library(doac_core src/core yaml-cpp nlohmann_json::nlohmann_json Eigen3::Eigen
              Threads::Threads)
 doac_library(doac_mavlink src/mavlink doac_core)
+doac_library(doac_arsdk src/arsdk doac_core)
 doac_library(doac_tracking src/tracking doac_core)
 doac_library(doac_mission src/mission doac_tracking doac_core)
 doac_library(doac_media src/media doac_core ${OpenCV_LIBS} PkgConfig::EXIV2)
@@ -83,6 +85,8 @@ doac_library(doac_simlink src/simlink doac_sim doac_vehicle doac_mavlink doac_co
 if(TARGET doac_vehicle_test)
   target_link_libraries(doac_vehicle_test PRIVATE doac_simlink)
 endif()
+target_link_libraries(doac_vehicle PUBLIC doac_arsdk)
+target_link_libraries(doac_simlink PUBLIC doac_arsdk)
 doac_library(doac_train src/train doac_perception doac_core ${OpenCV_LIBS})
 target_link_libraries(doac_train PRIVATE ${TORCH_LIBRARIES})
 target_precompile_headers(doac_train REUSE_FROM doac_perception)
@@ -102,6 +106,23 @@ endforeach()
 # Video archives on a cluster: `doac batch` (docs/batch.md).
 doac_library(doac_batch src/batch doac_eval doac_perception doac_media doac_core)
 
+# The operator's live web view, review page and ground-station messages.
+doac_library(doac_ui src/ui doac_run doac_mission doac_media doac_mavlink doac_core
+             ${OpenCV_LIBS} PkgConfig::HTTPLIB)
+# The operator's web pages (src/ui/web), compiled into doac_ui.
+set(DOAC_WEB_FILES live.html review.html common.js style.css)
+set(DOAC_WEB_NAMES kLiveHtml kReviewHtml kCommonJs kStyleCss)
+list(TRANSFORM DOAC_WEB_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/src/ui/web/)
+string(REPLACE ";" "|" _web_files "${DOAC_WEB_FILES}")
+string(REPLACE ";" "|" _web_names "${DOAC_WEB_NAMES}")
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/doac_web_assets.cc
+  COMMAND ${CMAKE_COMMAND} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/doac_web_assets.cc
+          -DNAMESPACE=doac::ui -DFILES=${_web_files} -DNAMES=${_web_names}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS ${DOAC_WEB_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake VERBATIM)
+target_sources(doac_ui PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/doac_web_assets.cc)
+
 # The one CLI: every apps/doac/*.cc registers its own subcommand.
 file(GLOB DOAC_APP_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/doac/*.cc)
 add_executable(doac ${DOAC_APP_SRCS})
@@ -109,6 +130,8 @@ target_link_libraries(doac PRIVATE doac_eval doac_run doac_simlink doac_train do
                       doac_media doac_sim doac_mission doac_mavlink doac_core
                       CLI11::CLI11 ${TORCH_LIBRARIES})
 target_link_libraries(doac PRIVATE doac_batch)
+target_link_libraries(doac PRIVATE doac_simlink doac_arsdk)
+target_link_libraries(doac PRIVATE doac_ui)
 
 # MAVLink interoperability with node-mavlink (npm, pinned); skipped (77) without node/npm.
 if(DOAC_BUILD_TESTS)
@@ -116,11 +139,26 @@ if(DOAC_BUILD_TESTS)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/mavlink_interop/run.sh $<TARGET_FILE:doac>
                    ${CMAKE_CURRENT_BINARY_DIR}/mavlink_interop)
   set_tests_properties(mavlink_interop PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # The live and review pages in headless chromium against `doac sim --ui`;
+  # skipped (77) without chromium, chromium-driver or python3-selenium.
+  add_test(NAME ui_browser
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/ui/browser_test.py $<TARGET_FILE:doac>
+                   ${CMAKE_CURRENT_BINARY_DIR}/ui_browser)
+  set_tests_properties(ui_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
   # `doac batch` on a real one-node Slurm it starts itself (never skipped).
   add_test(NAME slurm_batch
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/slurm/run.sh $<TARGET_FILE:doac>
                    ${CMAKE_CURRENT_BINARY_DIR}/slurm_batch)
   set_tests_properties(slurm_batch PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
+endif()
+
+# ARSDK (Parrot Anafi) interoperability with node-bebop (npm, pinned); skipped (77) without
+# node/npm.
+if(DOAC_BUILD_TESTS)
+  add_test(NAME arsdk_interop
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/arsdk_interop/run.sh $<TARGET_FILE:doac>
+                   ${CMAKE_CURRENT_BINARY_DIR}/arsdk_interop)
+  set_tests_properties(arsdk_interop PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
 
 if(DOAC_BUILD_BENCH)

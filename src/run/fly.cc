@@ -200,6 +200,7 @@ FlySummary RunFly(const FlyOptions& opts) {
   lo.hold_on_error = true;
   lo.observers.push_back(&log);
   for (MissionObserver* o : opts.observers) lo.observers.push_back(o);
+  if (opts.customize) opts.customize(v, &lo);
   const MissionResult r = RunMission(&source, lo);
   source.Stop();
   failsafe_log.Close();

@@ -52,6 +52,10 @@ struct FlyOptions {
   std::function<std::unique_ptr<Perceiver>()> make_perceiver;
   std::function<std::unique_ptr<VideoSource>()> make_video;
   std::vector<MissionObserver*> observers;
+  // Called once before the mission flies, with the opened vehicle and the
+  // loop options: a front end adds observers (the live web view, the ground
+  // station) that need the vehicle's status.
+  std::function<void(Vehicle*, MissionLoopOptions*)> customize;
 };
 
 struct FlySummary {
