@@ -308,9 +308,9 @@ VehicleResult AnafiVehicle::Engage() {
   }
   const int32_t state = flying_state();
   if (state != as::kLanded && state != as::kTakingOff && !Airborne(state)) {
-    return VehicleResult::Fail(VehicleResult::kDenied,
-                               std::string("anafi: the drone is ") + as::FlyingStateName(state) +
-                                   ": not ours to take over");
+    return VehicleResult::Fail(VehicleResult::kDenied, std::string("anafi: the drone is ") +
+                                                           as::FlyingStateName(state) +
+                                                           ": not ours to take over");
   }
   return StartOffboard();
 }
@@ -337,8 +337,9 @@ VehicleResult AnafiVehicle::Land() {
               cfg_.command_timeout_s)) {
     return VehicleResult::Ok();
   }
-  return VehicleResult::Fail(GetStatus().connected ? VehicleResult::kTimeout : VehicleResult::kNoLink,
-                             "anafi: Landing not reported");
+  return VehicleResult::Fail(
+      GetStatus().connected ? VehicleResult::kTimeout : VehicleResult::kNoLink,
+      "anafi: Landing not reported");
 }
 
 VehicleResult AnafiVehicle::ReturnToLaunch() {
@@ -351,8 +352,9 @@ VehicleResult AnafiVehicle::ReturnToLaunch() {
           cfg_.command_timeout_s)) {
     return VehicleResult::Ok();
   }
-  return VehicleResult::Fail(GetStatus().connected ? VehicleResult::kTimeout : VehicleResult::kNoLink,
-                             "anafi: NavigateHome not reported");
+  return VehicleResult::Fail(
+      GetStatus().connected ? VehicleResult::kTimeout : VehicleResult::kNoLink,
+      "anafi: NavigateHome not reported");
 }
 
 }  // namespace doac
