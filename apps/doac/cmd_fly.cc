@@ -27,7 +27,9 @@ namespace {
 std::atomic<bool> g_stop{false};
 std::atomic<bool> g_abort{false};
 void OnStop(int) { g_stop = true; }
-void OnAbort(int) { g_abort = !g_abort; }  // SIGUSR1 toggles operator abort (hover, pause)
+std::atomic<bool> g_reengage{false};
+void OnAbort(int) { g_abort = !g_abort; }    // SIGUSR1 toggles operator abort (hover, pause)
+void OnReengage(int) { g_reengage = true; }  // SIGUSR2: re-engage after a pilot takeover
 
 struct Args {
   FlyOptions fly;
@@ -48,9 +50,11 @@ void Run(Args a) {
   a.fly.status_line = !a.quiet && ::isatty(STDERR_FILENO);
   a.fly.stop = &g_stop;
   a.fly.abort = &g_abort;
+  a.fly.reengage = &g_reengage;
   std::signal(SIGINT, OnStop);
   std::signal(SIGTERM, OnStop);
   std::signal(SIGUSR1, OnAbort);
+  std::signal(SIGUSR2, OnReengage);
   // The page's HOLD is the same operator abort as SIGUSR1.
   ui::OperatorViewOptions vo;
   vo.ui = a.ui;
@@ -75,6 +79,7 @@ void Run(Args a) {
       s.latency_p50_ms, s.latency_p99_ms, a.fly.budget_ms, 100 * s.over_budget_frac,
       s.perception_p50_ms);
   if (!s.watchdogs.empty()) std::printf("fly: safety layer acted: %s\n", s.watchdogs.c_str());
+  if (!s.failsafe.empty()) std::printf("fly: failsafe: %s\n", s.failsafe.c_str());
   std::printf("fly: logs in %s\n", a.fly.out_dir.c_str());
 }
 

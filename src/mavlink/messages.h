@@ -37,6 +37,8 @@ enum : uint8_t {
   kResultDenied = 2,
   kResultUnsupported = 3,
   kResultFailed = 4,
+  kResultInProgress = 5,
+  kResultCancelled = 6,
   kSeverityEmergency = 0,
   kSeverityAlert = 1,
   kSeverityCritical = 2,

@@ -23,14 +23,18 @@ class LockstepVehicle : public Vehicle {
   VehicleStatus GetStatus() override { return inner_->GetStatus(); }
   void SendVelocity(const Command& cmd) override {
     before_ = received_();
-    sent_ = true;
+    sent_ = inner_->GetStatus().streaming;  // a stopped stream sends nothing to wait for
     inner_->SendVelocity(cmd);
   }
-  void Hover() override { inner_->Hover(); }
   void TriggerCamera() override { inner_->TriggerCamera(); }
-  bool Takeoff(double alt_m) override { return inner_->Takeoff(alt_m); }
-  bool Land() override { return inner_->Land(); }
-  bool ReturnToLaunch() override { return inner_->ReturnToLaunch(); }
+  VehicleResult StartOffboard() override { return inner_->StartOffboard(); }
+  VehicleResult StopOffboard() override { return inner_->StopOffboard(); }
+  VehicleResult Engage() override { return inner_->Engage(); }
+  VehicleResult BeginClimb(double alt_m) override { return inner_->BeginClimb(alt_m); }
+  bool AutopilotClimbs() override { return inner_->AutopilotClimbs(); }
+  VehicleResult HoldPosition() override { return inner_->HoldPosition(); }
+  VehicleResult Land() override { return inner_->Land(); }
+  VehicleResult ReturnToLaunch() override { return inner_->ReturnToLaunch(); }
   double Now() override { return inner_->Now(); }
 
   // True once per sent setpoint, with the count the drone's must exceed.

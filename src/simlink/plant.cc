@@ -18,31 +18,43 @@ class LocalPlant::WorldVehicle : public Vehicle {
     s.connected = true;
     s.armed = true;
     s.in_control = mode_ == "SIM";
+    s.streaming = streaming_;
     s.last_heartbeat_s = world_->t();
     s.mode = mode_;
     return s;
   }
-  void SendVelocity(const Command& cmd) override { cmd_ = cmd; }
-  void Hover() override { cmd_ = Command{}; }
+  void SendVelocity(const Command& cmd) override {
+    if (streaming_) cmd_ = cmd;
+  }
   void TriggerCamera() override { ++triggers_; }
-  bool Takeoff(double) override { return true; }  // starts airborne
-  bool Land() override {
-    mode_ = "LAND";
-    cmd_ = Command{};
-    return true;
+  VehicleResult StartOffboard() override {
+    streaming_ = true;
+    return VehicleResult::Ok();
   }
-  bool ReturnToLaunch() override {
-    mode_ = "RTL";
+  VehicleResult StopOffboard() override {
+    streaming_ = false;
     cmd_ = Command{};
-    return true;
+    return VehicleResult::Ok();
   }
+  VehicleResult Engage() override {  // starts airborne, in control
+    mode_ = "SIM";
+    return StartOffboard();
+  }
+  VehicleResult HoldPosition() override { return Switch("HOLD"); }
+  VehicleResult Land() override { return Switch("LAND"); }
+  VehicleResult ReturnToLaunch() override { return Switch("RTL"); }
   double Now() override { return world_->t(); }
   const Command& command() const { return cmd_; }
   int triggers() const { return triggers_; }
 
  private:
+  VehicleResult Switch(const std::string& mode) {
+    mode_ = mode;
+    return StopOffboard();
+  }
   const sim::World* world_;
   Command cmd_;
+  bool streaming_ = true;
   std::string mode_ = "SIM";
   int triggers_ = 0;
 };

@@ -230,6 +230,7 @@ VehicleStatus AnafiVehicle::GetStatus() {
   s.connected = last_rx_ >= 0 && clock_() - last_rx_ <= cfg_.link_timeout_s;
   s.armed = flying_state_ >= 0 && flying_state_ != as::kLanded && flying_state_ != as::kEmergency;
   s.in_control = Airborne(flying_state_) && streaming_;
+  s.streaming = !stopped_;
   s.mode = as::FlyingStateName(flying_state_);
   return s;
 }
@@ -238,6 +239,7 @@ void AnafiVehicle::SendVelocity(const Command& cmd) {
   as::Pcmd p;
   {
     std::lock_guard<std::mutex> lock(mu_);
+    if (stopped_) return;  // only StartOffboard streams again
     cmd_ = cmd;
     cmd_time_ = clock_();
     streaming_ = true;
@@ -246,7 +248,24 @@ void AnafiVehicle::SendVelocity(const Command& cmd) {
   SendPcmd(p);  // out at once (lowest latency); the stream repeats it at pcmd_hz
 }
 
-void AnafiVehicle::Hover() { SendVelocity(Command{}); }
+VehicleResult AnafiVehicle::StartOffboard() {
+  std::lock_guard<std::mutex> lock(mu_);
+  stopped_ = false;
+  streaming_ = true;
+  cmd_ = Command{};
+  cmd_time_ = clock_();
+  return VehicleResult::Ok();
+}
+
+VehicleResult AnafiVehicle::StopOffboard() {
+  std::lock_guard<std::mutex> lock(mu_);
+  stopped_ = true;
+  streaming_ = false;  // the stream carries zero PCMD (flag 0): hold
+  cmd_ = Command{};
+  return VehicleResult::Ok();
+}
+
+VehicleResult AnafiVehicle::HoldPosition() { return StopOffboard(); }
 
 void AnafiVehicle::TriggerCamera() {
   as::TakePhoto t;
@@ -280,65 +299,61 @@ int32_t AnafiVehicle::flying_state() const {
   return flying_state_;
 }
 
-bool AnafiVehicle::Takeoff(double alt_m) {
-  // Typed results (when Vehicle has them): each `return false` below is tagged.
-  if (!WaitConnected(cfg_.connect_timeout_s)) return false;  // no_link
+VehicleResult AnafiVehicle::Engage() {
+  if (!WaitConnected(cfg_.connect_timeout_s)) {
+    return VehicleResult::Fail(VehicleResult::kNoLink,
+                               "anafi: no link or no piloting limits within " +
+                                   std::to_string(cfg_.connect_timeout_s) + " s");
+  }
   const int32_t state = flying_state();
-  if (state == as::kLanded) {
+  if (state != as::kLanded && state != as::kTakingOff && !Airborne(state)) {
+    return VehicleResult::Fail(VehicleResult::kDenied, std::string("anafi: the drone is ") +
+                                                           as::FlyingStateName(state) +
+                                                           ": not ours to take over");
+  }
+  return StartOffboard();
+}
+
+VehicleResult AnafiVehicle::BeginClimb(double alt_m) {
+  (void)alt_m;  // TakeOff has no height: RunTakeoff climbs the rest with PCMD
+  if (flying_state() == as::kLanded) {
     endpoint_->Send(as::TakeOff{}, MonotonicSeconds());
     // Accepted: the drone says it is taking off (or already airborne).
     if (!WaitFor([this] { return flying_state_ != as::kLanded; }, cfg_.command_timeout_s)) {
-      return false;  // denied (acknowledged but ignored) or no_link (never acknowledged)
+      return VehicleResult::Fail(VehicleResult::kDenied, "anafi: TakeOff ignored");
     }
-    if (!WaitFor([this] { return Airborne(flying_state_); }, cfg_.takeoff_timeout_s)) {
-      return false;  // timeout
-    }
-  } else if (!Airborne(state) && state != as::kTakingOff) {
-    return false;  // denied: landing, emergency, ...: not ours to take over
   }
-  // The Anafi hovers about a metre up after TakeOff: climb the rest with PCMD.
-  const double deadline = MonotonicSeconds() + cfg_.takeoff_timeout_s;
-  const double climb = std::min(1.0, limits().max_vertical_mps);
-  while (MonotonicSeconds() < deadline) {
-    if (flying_state() == as::kTakingOff) {
-      WaitFor([this] { return Airborne(flying_state_); }, 0.05);
-      continue;
-    }
-    if (!Airborne(flying_state())) break;
-    if (GetTelemetry().alt_rel_m >= alt_m - 0.5) {
-      Hover();
-      return true;
-    }
-    Command up;
-    up.vertical = static_cast<float>(-climb);  // NED: negative climbs
-    SendVelocity(up);
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  if (!WaitFor([this] { return Airborne(flying_state_); }, cfg_.takeoff_timeout_s)) {
+    return VehicleResult::Fail(VehicleResult::kTimeout, "anafi: not hovering after TakeOff");
   }
-  Hover();
-  return false;  // timeout (or denied: the drone left the air while climbing)
+  return VehicleResult::Ok();
 }
 
-bool AnafiVehicle::Land() {
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    streaming_ = false;
-  }
+VehicleResult AnafiVehicle::Land() {
+  StopOffboard();
   endpoint_->Send(as::Landing{}, MonotonicSeconds());
-  return WaitFor([this] { return flying_state_ == as::kLanding || flying_state_ == as::kLanded; },
-                 cfg_.command_timeout_s);
+  if (WaitFor([this] { return flying_state_ == as::kLanding || flying_state_ == as::kLanded; },
+              cfg_.command_timeout_s)) {
+    return VehicleResult::Ok();
+  }
+  return VehicleResult::Fail(
+      GetStatus().connected ? VehicleResult::kTimeout : VehicleResult::kNoLink,
+      "anafi: Landing not reported");
 }
 
-bool AnafiVehicle::ReturnToLaunch() {
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    streaming_ = false;  // a zero PCMD (flag 0) lets the return start
-  }
+VehicleResult AnafiVehicle::ReturnToLaunch() {
+  StopOffboard();  // a zero PCMD (flag 0) lets the return start
   as::NavigateHome n;
   n.start = 1;
   endpoint_->Send(n, MonotonicSeconds());
-  return WaitFor(
-      [this] { return home_state_ == as::kHomeInProgress || home_state_ == as::kHomePending; },
-      cfg_.command_timeout_s);
+  if (WaitFor(
+          [this] { return home_state_ == as::kHomeInProgress || home_state_ == as::kHomePending; },
+          cfg_.command_timeout_s)) {
+    return VehicleResult::Ok();
+  }
+  return VehicleResult::Fail(
+      GetStatus().connected ? VehicleResult::kTimeout : VehicleResult::kNoLink,
+      "anafi: NavigateHome not reported");
 }
 
 }  // namespace doac

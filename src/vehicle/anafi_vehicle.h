@@ -12,8 +12,9 @@
 //   (arsdk/piloting.h). No PCMD goes out non-zero before those are known.
 // - Failsafe: the streamed PCMD is zero (flag 0: hold position) whenever the
 //   caller's setpoint is older than `setpoint_timeout_s`, the link is silent
-//   for `link_timeout_s`, the drone is not hovering or flying, after Hover(),
-//   Land() or ReturnToLaunch(), and when this object is destroyed.
+//   for `link_timeout_s`, the drone is not hovering or flying, after
+//   StopOffboard(), Land() or ReturnToLaunch() (until StartOffboard()), and
+//   when this object is destroyed.
 // - Telemetry from events: PositionChanged (GPS), AltitudeChanged (above
 //   take-off), SpeedChanged (NED), AttitudeChanged (heading), battery,
 //   gimbal attitude. Local NED is GPS relative to the drone's home
@@ -72,11 +73,18 @@ class AnafiVehicle : public Vehicle {
   Telemetry GetTelemetry() override;
   VehicleStatus GetStatus() override;
   void SendVelocity(const Command& cmd) override;
-  void Hover() override;
   void TriggerCamera() override;
-  bool Takeoff(double alt_m) override;
-  bool Land() override;
-  bool ReturnToLaunch() override;
+  VehicleResult StartOffboard() override;
+  VehicleResult StopOffboard() override;
+  // Waits for the link and the piloting limits; the drone must be landed,
+  // taking off or airborne (not landing, not in emergency).
+  VehicleResult Engage() override;
+  // From the ground: TakeOff, until the drone hovers (about a metre up);
+  // RunTakeoff climbs the rest with PCMD through the safety layer.
+  VehicleResult BeginClimb(double alt_m) override;
+  VehicleResult HoldPosition() override;  // zero PCMD (flag 0): the drone holds
+  VehicleResult Land() override;
+  VehicleResult ReturnToLaunch() override;
   double Now() override { return clock_(); }
 
   // Waits until the link is up and the piloting limits are known.
@@ -121,7 +129,8 @@ class AnafiVehicle : public Vehicle {
   int32_t home_state_ = -1;
   Command cmd_;
   double cmd_time_ = -1e9;
-  bool streaming_ = true;  // false after Land / ReturnToLaunch
+  bool streaming_ = true;  // false after StopOffboard / Land / ReturnToLaunch
+  bool stopped_ = false;   // StopOffboard & co: only StartOffboard streams again
   uint8_t pcmd_seq_ = 0;
   std::atomic<uint64_t> pcmd_sent_{0}, pcmd_saturated_{0}, photos_saved_{0};
   std::atomic<uint64_t> datagrams_received_{0};

@@ -5,8 +5,10 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <thread>
 
+#include "core/clock.h"
 #include "core/error.h"
 #include "mavlink/messages.h"
 #include "simlink/sim_autopilot.h"
@@ -38,6 +40,18 @@ class Loopback {
   std::thread thread_;
 };
 
+// Waits until `done` holds (true) or `timeout_s` of wall time pass (false):
+// these tests talk over real sockets to an autopilot running in real time,
+// so they wait for events, never for fixed times.
+bool Eventually(const std::function<bool()>& done, double timeout_s = 5.0) {
+  const double give_up = MonotonicSeconds() + timeout_s;
+  while (!done()) {
+    if (MonotonicSeconds() > give_up) return false;
+    std::this_thread::yield();
+  }
+  return true;
+}
+
 MavlinkVehicleConfig FastClimb() {
   MavlinkVehicleConfig c;
   c.takeoff_climb_mps = 3.0;
@@ -55,7 +69,7 @@ TEST(MavlinkVehicle, Px4TakeoffStreamsBeforeOffboardThenArmsAndClimbs) {
   EXPECT_FALSE(v.GetStatus().armed);
   ASSERT_TRUE(v.Takeoff(3.0));
   EXPECT_GE(v.GetTelemetry().alt_rel_m, 2.4);
-  std::this_thread::sleep_for(milliseconds(1100));  // next heartbeat
+  ASSERT_TRUE(Eventually([&] { return v.GetStatus().in_control; }));  // the next heartbeat
   const VehicleStatus s = v.GetStatus();
   EXPECT_TRUE(s.connected);
   EXPECT_TRUE(s.armed);
@@ -68,10 +82,11 @@ TEST(MavlinkVehicle, Px4RefusesOffboardWithoutSetpointStream) {
   MavlinkVehicle v(lb.url(), FastClimb());
   ASSERT_TRUE(v.WaitConnected(3.0));
   const float p[7] = {1, 6, 0, 0, 0, 0, 0};
-  EXPECT_EQ(v.CommandAndWait(mavlink::kCmdDoSetMode, p), mavlink::kResultTemporarilyRejected);
-  v.Hover();  // start the stream
-  std::this_thread::sleep_for(milliseconds(300));
-  EXPECT_EQ(v.CommandAndWait(mavlink::kCmdDoSetMode, p), mavlink::kResultAccepted);
+  EXPECT_EQ(v.CommandAndWait(mavlink::kCmdDoSetMode, p).code, VehicleResult::kTemporarilyRejected);
+  v.StartOffboard();
+  const uint64_t got = lb.ap().setpoints_received();
+  ASSERT_TRUE(Eventually([&] { return lb.ap().setpoints_received() > got; }));
+  EXPECT_EQ(v.CommandAndWait(mavlink::kCmdDoSetMode, p).code, VehicleResult::kOk);
 }
 
 TEST(MavlinkVehicle, ArduPilotGuidedTakeoffAndCameraTrigger) {
@@ -84,8 +99,7 @@ TEST(MavlinkVehicle, ArduPilotGuidedTakeoffAndCameraTrigger) {
   ASSERT_TRUE(v.Takeoff(3.0));
   EXPECT_EQ(v.autopilot(), mavlink::kMavAutopilotArdupilot);
   v.TriggerCamera();
-  std::this_thread::sleep_for(milliseconds(200));
-  EXPECT_EQ(lb.ap().camera_triggers(), 1);
+  EXPECT_TRUE(Eventually([&] { return lb.ap().camera_triggers() == 1; }));
 }
 
 TEST(MavlinkVehicle, StreamsBodyVelocityAtTheConfiguredRate) {
@@ -120,9 +134,11 @@ TEST(MavlinkVehicle, QuietCallerGetsHoverSetpoints) {
   ASSERT_TRUE(v.Takeoff(5.0));
   Command c;
   c.forward = 2.f;
+  const double sent = MonotonicSeconds();
   v.SendVelocity(c);
-  std::this_thread::sleep_for(milliseconds(900));  // > setpoint_timeout_s
-  EXPECT_FLOAT_EQ(lb.ap().last_setpoint().forward, 0.f);
+  ASSERT_TRUE(Eventually([&] { return lb.ap().last_setpoint().forward == 2.f; }));
+  ASSERT_TRUE(Eventually([&] { return lb.ap().last_setpoint().forward == 0.f; }));
+  EXPECT_GE(MonotonicSeconds() - sent, 0.45);  // not before setpoint_timeout_s (0.5 s)
 }
 
 TEST(MavlinkVehicle, LandDisarmsOnTouchdown) {
@@ -133,8 +149,7 @@ TEST(MavlinkVehicle, LandDisarmsOnTouchdown) {
   MavlinkVehicle v(lb.url(), FastClimb());
   ASSERT_TRUE(v.Takeoff(2.0));
   ASSERT_TRUE(v.Land());
-  std::this_thread::sleep_for(milliseconds(2500));
-  EXPECT_FALSE(lb.ap().armed());
+  EXPECT_TRUE(Eventually([&] { return !lb.ap().armed(); }));
   EXPECT_LT(v.GetTelemetry().alt_rel_m, 0.7);  // the sim's skids: 0.5 m
 }
 
@@ -177,6 +192,271 @@ TEST(MavlinkVehicle, LostHeartbeatStopsMotionWithinWatchdogTime) {
   // between 0.5 and 1.5 s after it; allow one control period plus transit.
   EXPECT_LE(stopped_at - killed_at, 1.5 + 0.25);
   EXPECT_FALSE(v.GetStatus().connected);
+}
+
+TEST(MavlinkVehicle, HoverAfterStopOffboardNeverRestartsTheStream) {
+  Loopback lb(SimAutopilotConfig{});
+  MavlinkVehicle v(lb.url(), FastClimb());
+  ASSERT_TRUE(v.Takeoff(5.0));  // airborne already: engage only
+  ASSERT_TRUE(v.GetStatus().streaming);
+  ASSERT_TRUE(v.StopOffboard());
+  const uint64_t before = v.setpoints_sent();
+  v.Hover();
+  Command c;
+  c.forward = 1;
+  v.SendVelocity(c);
+  EXPECT_FALSE(v.GetStatus().streaming);
+  EXPECT_EQ(v.setpoints_sent(), before);  // nothing went out
+  ASSERT_TRUE(v.StartOffboard());         // only this restarts it
+  v.Hover();
+  EXPECT_EQ(v.setpoints_sent(), before + 1);
+}
+
+TEST(MavlinkVehicle, PilotLeavingTheControlModeStopsTheStreamAtOnce) {
+  Loopback lb(SimAutopilotConfig{});
+  MavlinkVehicle v(lb.url(), FastClimb());
+  ASSERT_TRUE(v.Takeoff(5.0));
+  ASSERT_TRUE(Eventually([&] { return v.GetStatus().in_control; }));
+  lb.ap().SimulatePilotTakeover();  // reported by the next heartbeat (1 Hz)
+  ASSERT_TRUE(Eventually([&] { return !v.GetStatus().in_control; }));
+  EXPECT_FALSE(v.GetStatus().streaming);
+  const uint64_t sent = v.setpoints_sent();
+  v.Hover();
+  EXPECT_EQ(v.setpoints_sent(), sent);
+}
+
+TEST(MavlinkVehicle, ReturnAndLandResultsAreReturnedAndStopTheStream) {
+  Loopback lb(SimAutopilotConfig{});
+  MavlinkVehicle v(lb.url(), FastClimb());
+  ASSERT_TRUE(v.Takeoff(5.0));
+  const VehicleResult r = v.ReturnToLaunch();
+  EXPECT_TRUE(r.ok()) << r.ToString();
+  EXPECT_FALSE(v.GetStatus().streaming);
+}
+
+TEST(MavlinkVehicle, CommandsWithoutAVehicleSayNoLink) {
+  mavlink::UdpLink silent("udp://:0", 1, 1);  // a port where no autopilot answers
+  MavlinkVehicle v("udp://127.0.0.1:" + std::to_string(silent.local_port()), FastClimb());
+  const VehicleResult r = v.Land();
+  EXPECT_EQ(r.code, VehicleResult::kNoLink);
+  EXPECT_EQ(r.ToString(), "no_link: NAV_LAND: no vehicle heard yet");
+}
+
+// A scripted autopilot on a raw link: heartbeats, and the first COMMAND_LONG
+// answered by a list of acks, each sent the given delay after the previous
+// one; later copies of the command are only counted.
+struct ScriptedAck {
+  double delay_s;
+  uint8_t result;
+};
+class ScriptedAutopilot {
+ public:
+  explicit ScriptedAutopilot(std::vector<ScriptedAck> acks)
+      : link_("udp://:0", 1, 1), acks_(std::move(acks)) {
+    thread_ = std::thread([this] { Loop(); });
+  }
+  ~ScriptedAutopilot() {
+    stop_ = true;
+    thread_.join();
+  }
+  std::string url() const { return "udp://127.0.0.1:" + std::to_string(link_.local_port()); }
+  int commands() const { return commands_; }
+
+ private:
+  void Beat() {
+    mavlink::Heartbeat hb;
+    hb.type = 2;  // quadrotor
+    hb.autopilot = mavlink::kMavAutopilotPx4;
+    link_.Send(hb);
+  }
+  void Loop() {
+    using Steady = std::chrono::steady_clock;
+    std::vector<std::pair<Steady::time_point, mavlink::CommandAck>> due;
+    auto next_beat = Steady::now();
+    while (!stop_) {
+      for (const auto& r : link_.Poll(10)) {
+        if (const auto* c = std::get_if<mavlink::CommandLong>(&r.msg)) {
+          if (commands_++ > 0) continue;  // answer the first copy only
+          auto t = Steady::now();
+          for (const ScriptedAck& a : acks_) {
+            t += std::chrono::duration_cast<Steady::duration>(
+                std::chrono::duration<double>(a.delay_s));
+            mavlink::CommandAck ack;
+            ack.command = c->command;
+            ack.result = a.result;
+            due.emplace_back(t, ack);
+          }
+        }
+      }
+      const auto now = Steady::now();
+      if (link_.has_peer() && now >= next_beat) {
+        Beat();
+        next_beat = now + std::chrono::milliseconds(200);
+      }
+      while (!due.empty() && due.front().first <= now) {
+        link_.Send(due.front().second);
+        due.erase(due.begin());
+      }
+    }
+  }
+  mavlink::UdpLink link_;
+  std::vector<ScriptedAck> acks_;
+  std::atomic<int> commands_{0};
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+MavlinkVehicleConfig QuickCommands() {
+  MavlinkVehicleConfig c;
+  c.command_timeout_s = 0.2;
+  return c;
+}
+
+TEST(MavlinkVehicle, InProgressExtendsTheWaitWithoutResending) {
+  // Progress every 0.15 s for 0.45 s, then accepted: longer than three
+  // 0.2 s tries would allow, and a resend would restart the command.
+  ScriptedAutopilot ap({{0.0, mavlink::kResultInProgress},
+                        {0.15, mavlink::kResultInProgress},
+                        {0.15, mavlink::kResultInProgress},
+                        {0.15, mavlink::kResultInProgress},
+                        {0.15, mavlink::kResultAccepted}});
+  MavlinkVehicle v(ap.url(), QuickCommands());
+  ASSERT_TRUE(v.WaitConnected(3.0));
+  const VehicleResult r = v.Land();
+  EXPECT_TRUE(r.ok()) << r.ToString();
+  EXPECT_EQ(ap.commands(), 1);
+}
+
+TEST(MavlinkVehicle, InProgressThenSilenceIsReportedAsInProgress) {
+  ScriptedAutopilot ap({{0.0, mavlink::kResultInProgress}});
+  MavlinkVehicle v(ap.url(), QuickCommands());
+  ASSERT_TRUE(v.WaitConnected(3.0));
+  const VehicleResult r = v.ReturnToLaunch();
+  EXPECT_EQ(r.code, VehicleResult::kInProgress) << r.ToString();
+  EXPECT_EQ(ap.commands(), 1);
+}
+
+TEST(MavlinkVehicle, DeniedAndSilentCommandsAreTyped) {
+  ScriptedAutopilot denied({{0.0, mavlink::kResultDenied}});
+  MavlinkVehicle v(denied.url(), QuickCommands());
+  ASSERT_TRUE(v.WaitConnected(3.0));
+  VehicleResult r = v.Land();
+  EXPECT_EQ(r.code, VehicleResult::kDenied);
+  EXPECT_EQ(r.ToString(), "denied: NAV_LAND denied by the autopilot");
+
+  ScriptedAutopilot silent({});
+  MavlinkVehicle w(silent.url(), QuickCommands());
+  ASSERT_TRUE(w.WaitConnected(3.0));
+  r = w.Land();
+  EXPECT_EQ(r.code, VehicleResult::kTimeout) << r.ToString();
+  EXPECT_EQ(silent.commands(), 3);  // three tries
+}
+
+// The simulated autopilot in lockstep on a raw ground-station link: no
+// threads, no sleeps.
+class RawGcs {
+ public:
+  explicit RawGcs(SimAutopilotConfig cfg) : world_(sim::WorldConfig{}, 1) {
+    ap_ = std::make_unique<SimAutopilot>(&world_, "udp://:0", cfg);
+    gcs_ = std::make_unique<mavlink::UdpLink>("udp://127.0.0.1:" + std::to_string(ap_->port()), 255,
+                                              190);
+  }
+  // Sends `m` and lets the autopilot handle it.
+  void Send(const mavlink::Message& m) {
+    gcs_->Send(m);
+    ap_->Service(1000);
+  }
+  // Sends COMMAND_LONG and returns its ack's MAV_RESULT (-1 when none came).
+  int Command(uint16_t command, float p1, float p2, float p7) {
+    mavlink::CommandLong c;
+    c.command = command;
+    c.param[0] = p1, c.param[1] = p2, c.param[6] = p7;
+    c.target_system = 1;
+    Send(c);
+    for (int i = 0; i < 20; ++i) {
+      for (const auto& r : gcs_->Poll(100)) {
+        if (const auto* a = std::get_if<mavlink::CommandAck>(&r.msg)) {
+          if (a->command == command) return a->result;
+        }
+      }
+    }
+    return -1;
+  }
+  void Climb(float vz) {
+    mavlink::SetPositionTargetLocalNed sp;
+    sp.vz = vz;
+    sp.type_mask = mavlink::kTypeMaskVelocityYawRate;
+    sp.coordinate_frame = mavlink::kFrameBodyNed;
+    sp.target_system = 1;
+    Send(sp);
+  }
+  SimAutopilot& ap() { return *ap_; }
+
+ private:
+  sim::World world_;
+  std::unique_ptr<SimAutopilot> ap_;
+  std::unique_ptr<mavlink::UdpLink> gcs_;
+};
+
+TEST(SimAutopilot, RefusesNonsenseTakeoffAltitudes) {
+  RawGcs g(SimAutopilotConfig{});  // PX4, airborne and armed
+  for (float bad : {NAN, 1e30f, -500.f, 0.f, 151.f}) {
+    EXPECT_EQ(g.Command(mavlink::kCmdNavTakeoff, 0, 0, bad), mavlink::kResultDenied) << bad;
+  }
+  EXPECT_EQ(g.Command(mavlink::kCmdNavTakeoff, 0, 0, 30.f), mavlink::kResultAccepted);
+}
+
+TEST(SimAutopilot, NeverClimbsPastItsCeiling) {
+  SimAutopilotConfig cfg;
+  cfg.ceiling_m = 25;  // the world starts at 15 m
+  RawGcs g(cfg);
+  g.Climb(-3);
+  ASSERT_EQ(g.Command(mavlink::kCmdDoSetMode, 1, 6, 0), mavlink::kResultAccepted);  // OFFBOARD
+  double top = 0;
+  for (int i = 0; i < 400; ++i) {  // 20 s of sim time at 3 m/s up
+    g.Climb(-3);
+    g.ap().Step(0.05);
+    top = std::max(top, g.ap().world().drone().altitude());
+  }
+  EXPECT_GT(top, 24.0);
+  EXPECT_LT(top, 25.5);
+}
+
+TEST(SimAutopilot, FaultHooksTakeEffectAtTheNextStep) {
+  RawGcs g(SimAutopilotConfig{});
+  g.Climb(0);
+  ASSERT_EQ(g.Command(mavlink::kCmdDoSetMode, 1, 6, 0), mavlink::kResultAccepted);
+  ASSERT_TRUE(g.ap().in_control_mode());
+  g.ap().SimulatePilotTakeover();
+  g.ap().InjectFault([](sim::World* w) { w->mutable_drone().battery = 0.05; });
+  EXPECT_TRUE(g.ap().in_control_mode());  // not before the step
+  g.ap().Step(0.05);
+  EXPECT_FALSE(g.ap().in_control_mode());
+  EXPECT_EQ(g.ap().mode(), "AUTO.LOITER");
+  EXPECT_NEAR(g.ap().world().drone().battery, 0.05, 1e-3);
+}
+
+// A position that stops coming (GPS / EKF lost) must read as no position,
+// so the supervisor sees "lost position". The vehicle runs on a manual clock.
+TEST(MavlinkVehicle, StalePositionReadsAsNoPosition) {
+  mavlink::UdpLink ap("udp://:0", 1, 1);
+  ManualClock clock(10);
+  MavlinkVehicle v("udp://127.0.0.1:" + std::to_string(ap.local_port()), MavlinkVehicleConfig{},
+                   [&clock] { return clock.Now(); });
+  ASSERT_FALSE(ap.Poll(3000).empty());  // doac's heartbeat: the peer is known
+  mavlink::LocalPositionNed l;
+  l.x = 3, l.z = -20;
+  ASSERT_TRUE(ap.Send(l));
+  ASSERT_TRUE(Eventually([&] { return v.messages_received() > 0; }));
+  Telemetry t = v.GetTelemetry();
+  ASSERT_TRUE(t.has_local);
+  EXPECT_NEAR(t.alt_rel_m, 20, 1e-6);  // no GLOBAL_POSITION_INT: altitude from the local frame
+  clock.Advance(0.9);
+  EXPECT_TRUE(v.GetTelemetry().has_local);
+  clock.Advance(0.2);  // 1.1 s > position_timeout_s
+  t = v.GetTelemetry();
+  EXPECT_FALSE(t.has_local);
+  EXPECT_FALSE(HasLocalPosition(t));
 }
 
 TEST(OpenVehicle, RejectsMalformedUrls) {
