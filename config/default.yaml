@@ -226,8 +226,9 @@ safety:
   min_standoff_m: 10.0            # no velocity toward an animal closer than this (the hard floor); m in [0, 1000]
   perception_timeout_s: 0.5       # no fresh perception this long: hover; s in (0, 60]
   heartbeat_timeout_s: 1.5        # no vehicle heartbeat this long: hover, mission paused, link reported lost; s in (0, 60]
-  battery_reserve_frac: 0.2       # below this...; in [0, 1]
-  battery_action: return          # ...return, land or hover
+  battery_reserve_frac: 0.2       # battery below this: the failsafe's battery_action; in [0, 1]
+  battery_action: return          # what low battery does: return, land or hover
+  battery_critical_frac: 0.1      # battery below this: land, whatever battery_action says (latched); in [0, 1]
 
 # The MAVLink link to a PX4 / ArduPilot vehicle (docs/flight.md).
 vehicle:

@@ -427,10 +427,12 @@ Schema Build() {
           "no fresh perception this long: hover"));
   key(Num("safety.heartbeat_timeout_s", 1.5, Above(0, 60), kS,
           "no vehicle heartbeat this long: hover, mission paused, link reported lost"));
-  key(Num("safety.battery_reserve_frac", 0.2, In(0, 1), "", "below this..."));
+  key(Num("safety.battery_reserve_frac", 0.2, In(0, 1), "",
+          "battery below this: the failsafe's battery_action"));
   key(Str("safety.battery_action", "return", {"return", "land", "hover"},
-          "...return, land or "
-          "hover"));
+          "what low battery does: return, land or hover"));
+  key(Num("safety.battery_critical_frac", 0.1, In(0, 1), "",
+          "battery below this: land, whatever battery_action says (latched)"));
 
   sec("vehicle", "The MAVLink link to a PX4 / ArduPilot vehicle (docs/flight.md).");
   key(Int("vehicle.sysid", 255, In(1, 255), "", "doac's MAVLink system id (a ground station)"));
@@ -1177,6 +1179,7 @@ void CheckConfigRelations(const Json& config) {
   };
   static const Rel kRelations[] = {
       {"safety.min_alt_m", "<", "safety.max_alt_m", "must be below"},
+      {"safety.battery_critical_frac", "<=", "safety.battery_reserve_frac", "must not exceed"},
       {"safety.min_standoff_m", "<=", "mission.orbit.standoff_m", "must not exceed"},
       {"mission.orbit.standoff_m", "<=", "mission.orbit.orbit_radius_m", "must not exceed"},
       {"mission.orbit.min_approach_mps", "<=", "mission.orbit.max_forward_mps", "must not exceed"},
