@@ -3,6 +3,7 @@
 #include <chrono>
 #include <ctime>
 
+#include "core/config_schema.h"
 #include "core/error.h"
 #include "run/mission_loop.h"
 #include "run/sim_source.h"
@@ -33,7 +34,12 @@ Json SimMissionConfig(const Json& base, const Json& scenario,
   Json cfg = Json{{"camera", {{"hfov_deg", kSimDefaultHfovDeg}}}};
   MergeConfig(&cfg, base.is_object() ? base : Json::object());
   MergeConfig(&cfg, scenario);
-  for (const std::string& o : overrides) ApplyOverride(&cfg, o);
+  for (const std::string& o : overrides) {
+    Json layer = Json::object();  // a misspelt or moved key is refused, not ignored
+    ApplyOverride(&layer, o);
+    CheckConfigLayer(layer, "--set " + o);
+    ApplyOverride(&cfg, o);
+  }
   return cfg;
 }
 

@@ -162,7 +162,7 @@ TEST(Sitl, EstimatedRangeStopsARamInProcessAndOverMavlink) {
       Json::object(), sim::LoadScenario("single"),
       {"sim.duration_s=20", "sim.drone.start_distance_m=30", "sim.drone.start_alt_m=6",
        "sim.species.zebra.flee_rate_per_s=0", "sim.behaviour.walk_rate_per_s=0",
-       "sim.drone.gust_sigma_mps=0", "sim.drone.gimbal_pitch_deg=-45"});
+       "sim.drone.gust_sigma_mps=0", "vehicle.gimbal_pitch_deg=-45"});
   auto make = [] { return std::make_unique<Ram>(); };
   const SimEpisodeResult sim = RunSimEpisode({cfg, "ram", 1, ""}, make);
   const SimEpisodeResult sitl = RunSitlMission({cfg, "ram", 1, ""}, {}, nullptr, make);
