@@ -5,5 +5,5 @@ cd "$(dirname "$0")/.."
 scripts/setup.sh
 scripts/build.sh
 cd "${BUILD_DIR:-build}"
-# Serially: several tests of one binary share a scratch folder.
-ctest --output-on-failure --timeout 600
+# In parallel: every test has its own scratch folder (slurm_batch runs alone).
+ctest -j"$(nproc)" --output-on-failure --timeout 600

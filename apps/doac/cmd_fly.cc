@@ -87,7 +87,7 @@ void Setup(CLI::App& app) {
   auto a = std::make_shared<Args>();
   auto* sub = app.add_subcommand("fly", "Fly a live mission: video in, MAVLink/sim commands out");
   sub->add_option("--vehicle", a->fly.vehicle_url,
-                  "sim | mavlink:udp://HOST:PORT | mavlink:udp://:PORT")
+                  "sim | mavlink:udp://HOST:PORT | mavlink:udp://:PORT | anafi:HOST[:PORT]")
       ->required();
   sub->add_option("--video", a->fly.video, "rtsp://..., camera index, or a video file")->required();
   sub->add_option("--detector", a->fly.perception.detector_path,
