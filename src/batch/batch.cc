@@ -23,6 +23,7 @@
 
 #include "batch/trace_video.h"
 #include "core/atomic_file.h"
+#include "core/clock.h"
 #include "core/error.h"
 #include "eval/summary.h"
 #include "media/srt.h"
@@ -86,15 +87,6 @@ std::string SlurmJob() {
   if (array_job && array_task) return std::string(array_job) + "_" + array_task;
   const char* job = std::getenv("SLURM_JOB_ID");
   return job ? job : "";
-}
-
-std::string UtcNow() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
 }
 
 std::string Fmt(const char* fmt, double v) {
@@ -488,7 +480,7 @@ BatchReport RunBatch(const BatchOptions& opts_in) {
                          {"shard", shard_text},
                          {"host", HostName()},
                          {"slurm_job", SlurmJob()},
-                         {"finished", UtcNow()}};
+                         {"finished", UtcNowIso()}};
       WriteFileAtomic(done_file, done.dump(2) + "\n");  // last: now the video is done
       ++rep.done;
       opts.log("batch: " + t->name + ": done: " + std::to_string(ts.processed) + " of " +
@@ -497,9 +489,10 @@ BatchReport RunBatch(const BatchOptions& opts_in) {
     } catch (const std::exception& e) {
       // Nothing half-made stays: only the record of what went wrong.
       fs::remove_all(dir, ec);
-      const Json failed = {{"doac_batch_failed", 1},  {"name", t->name},     {"video", t->video},
-                           {"error", e.what()},       {"shard", shard_text}, {"host", HostName()},
-                           {"slurm_job", SlurmJob()}, {"finished", UtcNow()}};
+      const Json failed = {{"doac_batch_failed", 1},  {"name", t->name},
+                           {"video", t->video},       {"error", e.what()},
+                           {"shard", shard_text},     {"host", HostName()},
+                           {"slurm_job", SlurmJob()}, {"finished", UtcNowIso()}};
       WriteFileAtomic((dir / kFailedFile).string(), failed.dump(2) + "\n");
       ++rep.failed;
       opts.log("batch: " + t->name + ": failed: " + e.what());

@@ -1,6 +1,7 @@
 #include "core/clock.h"
 
 #include <chrono>
+#include <ctime>
 #include <thread>
 
 namespace doac {
@@ -33,6 +34,15 @@ void ManualClock::Advance(double dt) {
   double cur = now_.load();
   while (!now_.compare_exchange_weak(cur, cur + dt)) {
   }
+}
+
+std::string UtcNowIso() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
 }
 
 }  // namespace doac

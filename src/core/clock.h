@@ -12,6 +12,7 @@
 #define DOAC_CORE_CLOCK_H_
 
 #include <atomic>
+#include <string>
 
 namespace doac {
 
@@ -52,6 +53,9 @@ class ManualClock : public Clock {
   std::atomic<double> now_;
   std::atomic<int> sleeps_{0};
 };
+
+// The wall-clock UTC time as ISO-8601 ("2026-12-16T15:04:05Z"), for records.
+std::string UtcNowIso();
 
 }  // namespace doac
 

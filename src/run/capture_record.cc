@@ -1,5 +1,7 @@
 #include "run/capture_record.h"
 
+#include "core/clock.h"
+
 namespace doac {
 
 CaptureRecord BuildCaptureRecord(const CaptureDecision& d, const FrameInput& shot,

@@ -2,6 +2,8 @@
 
 #include <ctime>
 
+#include "core/clock.h"
+
 namespace doac {
 
 ReidContext ReidContextFromConfig(const Json& config, const std::string& mission_id,
@@ -13,15 +15,6 @@ ReidContext ReidContextFromConfig(const Json& config, const std::string& mission
   c.position = PositionErrorsFromConfig(config);
   c.quality = QualityConfigFromConfig(config);
   return c;
-}
-
-std::string UtcNowIso() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
 }
 
 void FillReidFields(const ReidContext& ctx, const CaptureDecision& d, const FrameInput& exposure,

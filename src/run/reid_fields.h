@@ -43,9 +43,6 @@ void FillReidFields(const ReidContext& ctx, const CaptureDecision& decision,
                     const FrameInput& exposure, const cv::Mat& image, const std::string& now_utc,
                     CaptureRecord* rec);
 
-// The current UTC time as ISO-8601 ("2026-12-16T15:04:05Z").
-std::string UtcNowIso();
-
 }  // namespace doac
 
 #endif  // DOAC_RUN_REID_FIELDS_H_
