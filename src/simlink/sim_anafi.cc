@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "simlink/paced_run.h"
 
 namespace doac {
 namespace as = arsdk;
@@ -331,18 +332,8 @@ void SimAnafi::Step(double dt) {
 }
 
 void SimAnafi::Run(const std::atomic<bool>& stop, double rate_hz) {
-  using namespace std::chrono;
-  const double dt = 1.0 / rate_hz;
-  auto next = steady_clock::now();
-  while (!stop) {
-    next += duration_cast<steady_clock::duration>(duration<double>(dt));
-    const int wait_ms = static_cast<int>(
-        std::max<int64_t>(0, duration_cast<milliseconds>(next - steady_clock::now()).count()));
-    Service(wait_ms);  // answers commands promptly while waiting for the tick
-    std::this_thread::sleep_until(next);
-    Service(0);
-    Step(dt);
-  }
+  RunPaced(
+      stop, rate_hz, [this](int wait_ms) { Service(wait_ms); }, [this](double dt) { Step(dt); });
 }
 
 }  // namespace doac
