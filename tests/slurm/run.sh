@@ -143,10 +143,18 @@ EOF
   fail "the Slurm node never became idle: $(sinfo 2>&1); $(tail -3 "$SL/slurmctld.log" "$SL/slurmd.log")"
 }
 
-wait_job() {  # waits until job $1 has left the queue (at most $2 seconds)
-  local limit=${2:-150}
+wait_job() {  # waits until every task of job $1 has ended (at most $2 seconds)
+  local limit=${2:-150} states
   for _ in $(seq $((limit * 5))); do
-    [ -z "$(squeue -h -j "$1" -o %i 2>/dev/null)" ] && return
+    # A job just submitted may not be listed yet: an empty answer is not an
+    # end. Done only once the controller knows the job and no task is left
+    # pending, running or completing.
+    states=$(scontrol -o show job "$1" 2>/dev/null | grep -o 'JobState=[A-Z_]*' | sort -u)
+    if [ -n "$states" ] &&
+      ! grep -qE 'PENDING|RUNNING|COMPLETING|CONFIGURING|SUSPENDED|REQUEUE|RESIZING' <<<"$states" &&
+      [ -z "$(squeue -h -j "$1" -o %i 2>/dev/null)" ]; then
+      return
+    fi
     sleep 0.2
   done
   fail "job $1 still queued after ${limit}s: $(squeue -j "$1")"
