@@ -17,6 +17,26 @@ option(DOAC_BUILD_BENCH "Build Google Benchmark targets" ON)
 # CMAKE_PREFIX_PATH at another libtorch, e.g. the one inside a pip PyTorch:
 #   -DCMAKE_PREFIX_PATH=$(python3 -c 'import torch;print(torch.utils.cmake_prefix_path)')
 find_package(Torch REQUIRED)
+
+# One thread pool for all of perception. Debian's libtorch calls OpenBLAS for
+# its GEMMs and libgomp (OpenMP) for everything else. The default OpenBLAS
+# (libopenblas0-pthread) brings its own worker threads, which spin against
+# ATen's OpenMP threads on a small machine; the OpenMP build of OpenBLAS
+# (libopenblas0-openmp) runs its GEMMs on ATen's own OpenMP threads. When it
+# is installed every doac binary finds it first, through an RPATH (not
+# RUNPATH: it must also apply to libtorch's own dependencies). The measurements
+# are in docs/models.md; `doac bench` reports which BLAS a process uses.
+set(DOAC_OPENBLAS_OPENMP_DIR "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-openmp"
+    CACHE PATH "folder of the OpenMP OpenBLAS build that doac binaries load first (empty = the system default)")
+if(DOAC_OPENBLAS_OPENMP_DIR AND EXISTS "${DOAC_OPENBLAS_OPENMP_DIR}/libblas.so.3")
+  message(STATUS "doac: OpenBLAS from ${DOAC_OPENBLAS_OPENMP_DIR} (OpenMP threads)")
+  add_link_options(LINKER:--disable-new-dtags)
+  list(APPEND CMAKE_BUILD_RPATH "${DOAC_OPENBLAS_OPENMP_DIR}")
+  list(APPEND CMAKE_INSTALL_RPATH "${DOAC_OPENBLAS_OPENMP_DIR}")
+else()
+  message(WARNING "doac: libopenblas0-openmp is not installed: perception runs on the "
+                  "system BLAS, whose threads compete with libtorch's (scripts/setup.sh installs it)")
+endif()
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio highgui)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -73,7 +93,8 @@ doac_library(doac_arsdk src/arsdk doac_core)
 doac_library(doac_tracking src/tracking doac_core)
 doac_library(doac_mission src/mission doac_tracking doac_core)
 doac_library(doac_media src/media doac_core ${OpenCV_LIBS} PkgConfig::EXIV2)
-doac_library(doac_perception src/perception doac_core ${OpenCV_LIBS})
+find_package(OpenMP REQUIRED)  # SetThreadIntraOpThreads: the OpenMP runtime libtorch uses
+doac_library(doac_perception src/perception doac_core ${OpenCV_LIBS} OpenMP::OpenMP_CXX)
 target_link_libraries(doac_perception PRIVATE ${TORCH_LIBRARIES})
 target_precompile_headers(doac_perception PRIVATE <torch/script.h>)
 doac_library(doac_sim src/sim doac_mission doac_media doac_core ${OpenCV_LIBS})

@@ -5,7 +5,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake pkg-config git
-  libtorch-dev libopenblas0-pthread
+  libtorch-dev libopenblas0-pthread libopenblas0-openmp
   libopencv-dev ffmpeg
   libexiv2-dev exiv2
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libeigen3-dev

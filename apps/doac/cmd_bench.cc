@@ -91,6 +91,7 @@ void RunBench(const BenchArgs& a) {
     total.push_back(t.total_ms);
   }
   const char* omp = std::getenv("OMP_WAIT_POLICY");
+  const CpuRuntimeInfo cpu = CpuRuntime();
   Json out = {{"detector", a.perception.detector_path},
               {"pose", a.perception.pose_path},
               {"image", a.image.empty() ? "synthetic" : a.image},
@@ -98,6 +99,9 @@ void RunBench(const BenchArgs& a) {
               {"height", img.rows},
               {"device", a.perception.device},
               {"threads", a.perception.threads},
+              {"intra_op_threads", cpu.intra_op_threads},
+              {"cores", cpu.cores},
+              {"blas", cpu.blas},
               {"freeze", a.perception.freeze},
               {"optimize", a.perception.optimize},
               {"omp_wait_policy", omp ? omp : ""},

@@ -36,6 +36,9 @@ constexpr const char* kReadme =
     "                         config.txt with the 6 MMLA species): real detector cost.\n"
     "vit_s14_pose_random.pt   DINOv2 ViT-S/14 + MLP head pose classifier, TorchScript\n"
     "                         with doac.json (8 classes, published order), 224 px.\n"
+    "vit_s14_pose_random.pth  The same weights as a torch.save checkpoint (backbone. and\n"
+    "                         head. keys, class_names): the native DINOv2 forward,\n"
+    "                         doac's fastest CPU path (see docs/models.md).\n"
     "red_blob_detector.torchscript\n"
     "                         A detector in the ultralytics export format (640 px,\n"
     "                         config.txt) that boxes red pixels: one class-0 box\n"
@@ -46,6 +49,9 @@ void RunMakeModels(const MakeModelsArgs& a) {
   const std::string vit = a.out + "/vit_s14_pose_random.pt";
   WriteRandomVitClassifier(vit, a.seed, a.vit_depth);
   std::printf("wrote %s (random weights)\n", vit.c_str());
+  const std::string pth = a.out + "/vit_s14_pose_random.pth";
+  WriteRandomVitCheckpoint(pth, a.seed, a.vit_depth);
+  std::printf("wrote %s (the same weights, checkpoint)\n", pth.c_str());
   const std::string yolo = a.out + "/yolo11" + a.scale + "_random.torchscript";
   WriteRandomYolo11(yolo, a.scale[0], kSpecies, 640, a.seed);
   std::printf("wrote %s (random weights)\n", yolo.c_str());

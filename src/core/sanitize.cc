@@ -43,10 +43,12 @@ void PerceptionSanitizer::Clean(std::vector<Detection>* dets, int width, int hei
     Detection& d = (*dets)[i];
     const std::string why = CheckDetection(d, width, height);
     if (!why.empty()) {
+      std::lock_guard<std::mutex> l(mu_);
       ++counts_["detection"][why];
       continue;
     }
     if (d.pose && !IsProbabilities(*d.pose)) {
+      std::lock_guard<std::mutex> l(mu_);
       ++counts_["pose vector"]["not probabilities"];
       d.pose.reset();
     }
@@ -57,10 +59,12 @@ void PerceptionSanitizer::Clean(std::vector<Detection>* dets, int width, int hei
 }
 
 void PerceptionSanitizer::Count(const std::string& what, const std::string& reason) {
+  std::lock_guard<std::mutex> l(mu_);
   ++counts_[what][reason];
 }
 
 int64_t PerceptionSanitizer::dropped() const {
+  std::lock_guard<std::mutex> l(mu_);
   int64_t n = 0;
   for (const auto& [what, reasons] : counts_) {
     for (const auto& [reason, count] : reasons) n += count;
@@ -69,6 +73,7 @@ int64_t PerceptionSanitizer::dropped() const {
 }
 
 std::string PerceptionSanitizer::Report() const {
+  std::lock_guard<std::mutex> l(mu_);
   if (counts_.empty()) return "";
   std::string s = origin_ + ": dropped ";
   bool first_what = true;
@@ -90,10 +95,12 @@ std::string PerceptionSanitizer::Report() const {
 }
 
 void PerceptionSanitizer::ReportOnce() {
-  if (reported_) return;
   const std::string r = Report();
-  if (r.empty()) return;
-  reported_ = true;
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    if (reported_ || r.empty()) return;
+    reported_ = true;
+  }
   if (log_) {
     log_(r);
   } else {

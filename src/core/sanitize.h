@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,7 @@ class PerceptionSanitizer {
  private:
   std::string origin_;
   Log log_;
+  mutable std::mutex mu_;  // Clean may run on a detector and a pose thread at once
   bool reported_ = false;
   // what dropped ("detection", "pose vector", "frame time") -> reason -> count
   std::map<std::string, std::map<std::string, int64_t>> counts_;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "perception/runtime.h"
 
 namespace doac {
 namespace {
@@ -62,6 +63,7 @@ torch::Tensor ResamplePosEmbed(const torch::Tensor& pos_embed, int h_px, int w_p
 
 Dinov2::Dinov2(const VitWeights& w, Dinov2Options opts) : cfg_(w.config), opts_(opts) {
   ValidateVitWeights(w, "DINOv2 weights");
+  if (opts_.cpu_threads < 0) opts_.cpu_threads = LoadedBlas().shares_omp_pool ? 0 : 1;
   torch::NoGradGuard no_grad;
   const auto dev = opts_.device;
   const auto gemm_dtype = opts_.bf16 ? torch::kBFloat16 : torch::kFloat32;

@@ -32,10 +32,13 @@ struct Dinov2Options {
   // notes/issue-6.md); logits move by up to ~0.1 on random weights.
   bool bf16 = false;
   // ATen intra-op threads while a forward runs on the CPU (restored after);
-  // 0 leaves the process setting alone. The float32 GEMMs run on OpenBLAS's
-  // own threads; ATen's OpenMP pool spinning beside them made a GEMM + bias
-  // add up to 4x slower on 2 cores, so the default keeps ATen at 1.
-  int cpu_threads = 1;
+  // 0 leaves the process setting alone; -1 (the default) picks by the BLAS
+  // the process loaded (LoadedBlas in runtime.h). With the OpenMP OpenBLAS
+  // the GEMMs run on ATen's own threads: the process setting stays. With the
+  // pthreads OpenBLAS the GEMMs run on OpenBLAS's own threads, and ATen's
+  // OpenMP pool spinning beside them made a GEMM + bias add up to 4x slower
+  // on 2 cores, so ATen is kept at 1 thread during the forward.
+  int cpu_threads = -1;
 };
 
 class Dinov2 {

@@ -5,6 +5,7 @@
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/error.h"
+#include "perception/checkpoint.h"
 #include "perception/model_files.h"
 #include "perception/vit_script.h"
 #include "perception/vit_weights.h"
@@ -121,6 +122,15 @@ void WriteRandomVitClassifier(const std::string& path, uint64_t seed, int depth,
                       "right", "back-left",  "back-right",  "back"};
   meta.input_size = input_size;
   SaveClassifier(BuildVitClassifierScript(w), path, meta);
+}
+
+void WriteRandomVitCheckpoint(const std::string& path, uint64_t seed, int depth) {
+  if (depth < 1 || depth > 12) throw Error(path + ": ViT-S/14 depth must be 1..12");
+  const VitWeights w = RandomVitWeights(VitSize::kSmall, kNumPublishedPoses, seed, depth);
+  CheckpointWriteOptions opts;
+  opts.class_names = {"front", "front-left", "front-right", "left",
+                      "right", "back-left",  "back-right",  "back"};
+  SaveVitCheckpoint(w, path, opts);
 }
 
 }  // namespace doac

@@ -62,6 +62,11 @@ void WriteRandomYolo11(const std::string& path, char scale, const std::vector<st
 void WriteRandomVitClassifier(const std::string& path, uint64_t seed = 0, int depth = 12,
                               int input_size = 224);
 
+// The same weights as WriteRandomVitClassifier(seed, depth) as a torch.save
+// checkpoint (backbone. + head. keys, class_names), the file the native
+// DINOv2 backend loads.
+void WriteRandomVitCheckpoint(const std::string& path, uint64_t seed = 0, int depth = 12);
+
 }  // namespace doac
 
 #endif  // DOAC_PERCEPTION_FIXTURE_MODELS_H_

@@ -1,5 +1,7 @@
 #include "perception/perceiver.h"
 
+#include <ATen/Parallel.h>
+#include <omp.h>
 #include <c10/util/Exception.h>
 
 #include <algorithm>
@@ -11,6 +13,7 @@
 #include "core/error.h"
 #include "core/sanitize.h"
 #include "perception/pose_classifier.h"
+#include "perception/runtime.h"
 #include "perception/yolo_detector.h"
 
 namespace doac {
@@ -55,6 +58,14 @@ class TorchPerceiver : public Perceiver {
 
   std::vector<Detection> ProcessTimed(const cv::Mat& bgr, StageTimes* t) override {
     *t = StageTimes{};
+    std::vector<Detection> dets = Detect(bgr, t);
+    AddPoses(bgr, &dets, t);
+    return dets;
+  }
+
+  std::vector<Detection> Detect(const cv::Mat& bgr, StageTimes* times) override {
+    StageTimes local;
+    StageTimes* t = times != nullptr ? times : &local;
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<RawDetection> raw =
         detector_->Detect(bgr, &t->preprocess_ms, &t->detector_ms, &t->nms_ms);
@@ -69,23 +80,29 @@ class TorchPerceiver : public Perceiver {
     }
     // Nothing non-finite or out of range goes further (core/sanitize.h).
     sanitizer_.Clean(&dets, bgr.cols, bgr.rows);
-    if (pose_ && !dets.empty() && max_pose_crops_ > 0) {
-      const auto tp = std::chrono::steady_clock::now();
-      // The largest boxes get a pose (they are the ones a mission approaches).
-      std::vector<size_t> order(dets.size());
-      std::iota(order.begin(), order.end(), 0);
-      std::stable_sort(order.begin(), order.end(),
-                       [&](size_t a, size_t b) { return dets[a].box.area() > dets[b].box.area(); });
-      if (static_cast<int>(order.size()) > max_pose_crops_) order.resize(max_pose_crops_);
-      std::vector<Box> boxes;
-      for (size_t i : order) boxes.push_back(dets[i].box);
-      const std::vector<PoseProbs> probs = pose_->Classify(bgr, boxes);
-      for (size_t k = 0; k < order.size(); ++k) dets[order[k]].pose = probs[k];
-      sanitizer_.Clean(&dets, bgr.cols, bgr.rows);  // pose vectors that are not probabilities
-      t->pose_ms = MsSince(tp);
-    }
-    t->total_ms = MsSince(t0);
+    t->total_ms += MsSince(t0);
     return dets;
+  }
+
+  void AddPoses(const cv::Mat& bgr, std::vector<Detection>* dets, StageTimes* times) override {
+    if (!pose_ || dets->empty() || max_pose_crops_ <= 0) return;
+    const auto tp = std::chrono::steady_clock::now();
+    // The largest boxes get a pose (they are the ones a mission approaches).
+    std::vector<size_t> order(dets->size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+      return (*dets)[a].box.area() > (*dets)[b].box.area();
+    });
+    if (static_cast<int>(order.size()) > max_pose_crops_) order.resize(max_pose_crops_);
+    std::vector<Box> boxes;
+    for (size_t i : order) boxes.push_back((*dets)[i].box);
+    const std::vector<PoseProbs> probs = pose_->Classify(bgr, boxes);
+    for (size_t k = 0; k < order.size(); ++k) (*dets)[order[k]].pose = probs[k];
+    sanitizer_.Clean(dets, bgr.cols, bgr.rows);  // pose vectors that are not probabilities
+    if (times != nullptr) {
+      times->pose_ms = MsSince(tp);
+      times->total_ms += times->pose_ms;
+    }
   }
 
   std::vector<PoseProbs> ClassifyPoses(const cv::Mat& bgr, const std::vector<Box>& boxes) override {
@@ -118,6 +135,24 @@ std::unique_ptr<Perceiver> MakePerceiver(const PerceptionOptions& opts) {
   } catch (const std::bad_alloc&) {
     throw Error(what + ": out of memory setting up the models (is the input size too large?)");
   }
+}
+
+CpuRuntimeInfo CpuRuntime() {
+  CpuRuntimeInfo r;
+  r.intra_op_threads = at::get_num_threads();
+  r.cores = AvailableCores();
+  const BlasInfo b = LoadedBlas();
+  r.blas = b.name;
+  r.blas_shares_omp_pool = b.shares_omp_pool;
+  return r;
+}
+
+void SetThreadIntraOpThreads(int threads) {
+  if (threads <= 0) return;
+  // get_num_threads first runs ATen's once-per-thread initialisation, which
+  // would otherwise later reset this thread to the process-wide count.
+  (void)at::get_num_threads();
+  omp_set_num_threads(threads);
 }
 
 }  // namespace doac

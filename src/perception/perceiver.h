@@ -64,6 +64,25 @@ class Perceiver {
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return d;
   }
+  // The two stages of Process, for callers that run them on different
+  // threads (perception/pipeline.h). Detect: the detector alone, sanitised
+  // detections without poses. AddPoses: poses for the largest
+  // PerceptionOptions::max_pose_crops of `dets`, in place. Process(bgr) is
+  // Detect then AddPoses. The defaults suit test doubles: Detect is Process,
+  // AddPoses does nothing. Times go to `times` when it is not null (Detect
+  // fills preprocess/detector/nms, AddPoses pose; each adds to total).
+  virtual std::vector<Detection> Detect(const cv::Mat& bgr, StageTimes* times = nullptr) {
+    StageTimes t;
+    std::vector<Detection> d = ProcessTimed(bgr, &t);
+    if (times != nullptr) *times = t;
+    return d;
+  }
+  virtual void AddPoses(const cv::Mat& bgr, std::vector<Detection>* dets,
+                        StageTimes* times = nullptr) {
+    (void)bgr;
+    (void)dets;
+    (void)times;
+  }
   // Pose probabilities (canonical order) for the given boxes of a BGR frame,
   // all crops in one forward; empty when no pose model is loaded. The
   // reference policy classifies only its chosen target, which this allows.
@@ -80,6 +99,20 @@ class Perceiver {
 // Loads the models once (frozen, optimised, warmed up). Throws doac::Error
 // with one line naming the bad file.
 std::unique_ptr<Perceiver> MakePerceiver(const PerceptionOptions& opts);
+
+// How this process runs the models on the CPU, for benchmarks and logs.
+struct CpuRuntimeInfo {
+  int intra_op_threads = 0;  // ATen's intra-op threads now
+  int cores = 0;             // cores this process may run on
+  std::string blas;          // e.g. "OpenBLAS 0.3.21 ... (OpenMP)"
+  bool blas_shares_omp_pool = false;
+};
+CpuRuntimeInfo CpuRuntime();
+
+// Sets the intra-op threads of the calling thread only (its OpenMP
+// nthreads), for a thread that runs one stage beside another
+// (perception/pipeline.h). 0 leaves the thread as it is.
+void SetThreadIntraOpThreads(int threads);
 
 }  // namespace doac
 

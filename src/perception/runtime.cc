@@ -3,8 +3,13 @@
 #include <ATen/Parallel.h>
 #include <torch/cuda.h>
 
+#include <dlfcn.h>
+#include <sched.h>
+
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <mutex>
 #include <vector>
@@ -59,11 +64,42 @@ torch::Device ParseDevice(const std::string& device) {
   throw Error("--device " + device + ": expected cpu, cuda or cuda:N");
 }
 
+int AvailableCores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof(set), &set) != 0) return 1;
+  return std::max(1, CPU_COUNT(&set));
+}
+
+BlasInfo LoadedBlas() {
+  // OpenBLAS's own introspection, looked up at run time so that doac does not
+  // link OpenBLAS itself (libtorch does). openblas_get_parallel: 0 serial,
+  // 1 pthreads, 2 OpenMP.
+  using GetConfig = char* (*)();
+  using GetParallel = int (*)();
+  auto config = reinterpret_cast<GetConfig>(dlsym(RTLD_DEFAULT, "openblas_get_config"));
+  auto parallel = reinterpret_cast<GetParallel>(dlsym(RTLD_DEFAULT, "openblas_get_parallel"));
+  BlasInfo b;
+  if (config == nullptr || parallel == nullptr) {
+    b.name = "unknown";
+    return b;
+  }
+  const int mode = parallel();
+  b.name = std::string("OpenBLAS ") + config() +
+           (mode == 2 ? " (OpenMP)" : mode == 1 ? " (pthreads)" : " (serial)");
+  b.shares_omp_pool = mode != 1;
+  return b;
+}
+
 void ApplyThreads(int threads) {
   static std::mutex mu;
   static int applied = 0;
   std::lock_guard<std::mutex> lock(mu);
-  if (threads <= 0 || threads == applied) return;
+  if (threads <= 0) {
+    if (applied != 0 || std::getenv("OMP_NUM_THREADS") != nullptr) return;
+    threads = AvailableCores();
+  }
+  if (threads == applied) return;
   if (applied != 0) {
     std::fprintf(stderr, "doac: warning: threads already set to %d, ignoring %d\n", applied,
                  threads);

@@ -24,8 +24,23 @@ struct RuntimeOptions {
 torch::Device ParseDevice(const std::string& device);
 
 // Applies the thread setting once per process (later different values are
-// ignored with a warning: ATen's pool can be sized only once).
+// ignored with a warning: ATen's pool can be sized only once). `threads` 0
+// means one per core this process may run on (ATen's own default counts
+// physical cores through cpuinfo and reads 1 on some virtual machines), unless
+// the user set OMP_NUM_THREADS, which then wins.
 void ApplyThreads(int threads);
+
+// The cores this process may run on (its CPU affinity mask), at least 1.
+int AvailableCores();
+
+// Which BLAS this process loaded, e.g. "OpenBLAS 0.3.21 ... (OpenMP)", and
+// whether its GEMMs run on ATen's OpenMP threads (OpenBLAS built with
+// OpenMP, or single-threaded) rather than on worker threads of its own.
+struct BlasInfo {
+  std::string name;               // "unknown" when not OpenBLAS
+  bool shares_omp_pool = false;   // no threads of its own beside OpenMP's
+};
+BlasInfo LoadedBlas();
 
 // True when `path` is a TorchScript archive (zip with a code/ or
 // constants.pkl entry), false for any other file. Throws doac::Error when the
