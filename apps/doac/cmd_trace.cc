@@ -17,6 +17,7 @@
 #include "media/video_source.h"
 #include "perception/cli_options.h"
 #include "perception/perceiver.h"
+#include "perception/pipeline.h"
 
 namespace doac::app {
 namespace {
@@ -72,6 +73,7 @@ void RunTrace(const TraceArgs& a) {
   o.every_n = a.every_n;
   o.max_frames = a.max_frames;
   o.source_name = a.source;
+  o.pipeline = PipelineFor(a.perception);
   int64_t total = src->frame_count();
   if (a.max_frames > 0 && (total < 0 || total > a.max_frames)) total = a.max_frames;
   Progress progress(total, !a.quiet);

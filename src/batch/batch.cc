@@ -461,6 +461,7 @@ BatchReport RunBatch(const BatchOptions& opts_in) {
       const std::string trace = (dir / "trace.jsonl").string();
       TraceVideoOptions tvo;
       tvo.every_n = opts.every_n;
+      tvo.pipeline = PipelineFor(ro.perception);
       const TraceVideoStats ts = TraceVideo(OpenVideoSource(t->video), *perceiver, trace, tvo);
       ReplayResult r = ReplayOne(trace, t->name, ro);
       RecordDecodeStats(ts.decode, &r.summary);  // the video's, not the trace's

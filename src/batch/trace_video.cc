@@ -34,16 +34,31 @@ TraceVideoStats TraceVideo(std::unique_ptr<VideoSource> source, Perceiver& perce
 
   TraceVideoStats stats;
   stats.frame_count = src.frame_count();
-  VideoFrame f;
-  while (src.Read(&f)) {
-    if (opts.max_frames > 0 && f.index > opts.max_frames) break;
-    const std::vector<Detection> dets = perceiver.Process(f.bgr);
-    writer.Write(f.index, f.t, dets);
+  struct Meta {
+    int64_t index = 0;
+    double t = 0;
+  };
+  PerceptionPipeline<Meta> pipe(&perceiver, opts.pipeline);
+  pipe.StartFeeder([&](Meta* m, cv::Mat* bgr) {
+    VideoFrame f;
+    if (!src.Read(&f)) return false;
+    if (opts.max_frames > 0 && f.index > opts.max_frames) return false;
+    m->index = f.index;
+    m->t = f.t;
+    *bgr = std::move(f.bgr);
+    return true;
+  });
+  PerceptionPipeline<Meta>::Item it;
+  while (pipe.Pop(&it)) {
+    if (!it.error.empty())
+      throw Error(video + ": frame " + std::to_string(it.meta.index) + ": " + it.error);
+    writer.Write(it.meta.index, it.meta.t, it.dets);
     ++stats.processed;
-    stats.detections += static_cast<int64_t>(dets.size());
-    stats.frames_read = f.index;
+    stats.detections += static_cast<int64_t>(it.dets.size());
+    stats.frames_read = it.meta.index;
     if (opts.progress) opts.progress(stats);
   }
+  if (pipe.feeder_error()) std::rethrow_exception(pipe.feeder_error());
   writer.Close();
   stats.decode = src.decode_stats();
   // Frames every_n skipped after the last kept one were decoded too.

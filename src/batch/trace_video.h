@@ -1,6 +1,7 @@
 // Perception over one video into a perception trace (media/trace.h): the
 // models see every frame `every_n` keeps, while the video is decoded on its
-// own thread ahead of them (media/prefetch_source.h). A mission replayed from
+// own thread ahead of them (media/prefetch_source.h) and the detector and
+// the pose classifier run as a two-stage pipeline (perception/pipeline.h). A mission replayed from
 // the trace (eval/replay.h) sees each kept frame at its real timestamp.
 #ifndef DOAC_BATCH_TRACE_VIDEO_H_
 #define DOAC_BATCH_TRACE_VIDEO_H_
@@ -11,6 +12,7 @@
 #include <string>
 
 #include "media/video_source.h"
+#include "perception/pipeline.h"
 #include "perception/perceiver.h"
 
 namespace doac {
@@ -28,6 +30,7 @@ struct TraceVideoOptions {
   int every_n = 1;         // run the models on frames 1, 1+N, 1+2N, ...
   int64_t max_frames = 0;  // read at most this many source frames (0 = all)
   int prefetch = 4;        // frames decoded ahead of the models
+  PipelineOptions pipeline;  // detector / pose threads
   // The trace header's "source"; default: the source's name().
   std::string source_name;
   // Called after each processed frame with the counts so far; may be empty.

@@ -53,6 +53,11 @@ inline void AddPerceptionFlags(CLI::App* sub, PerceptionOptions* o, bool require
   sub->add_option("--names", o->detector_names,
                   "detector class names when config.txt has none (comma separated)")
       ->delimiter(',');
+  sub->add_option("--pipeline", o->pipeline,
+                  "split: detector and pose on two threads with half the cores each; serial: "
+                  "one thread, all cores")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"split", "serial"}));
   sub->add_option("--warmup", o->warmup, "warm-up forward passes at load time")
       ->capture_default_str()
       ->check(Within(0, 1000));

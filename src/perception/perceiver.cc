@@ -1,8 +1,8 @@
 #include "perception/perceiver.h"
 
 #include <ATen/Parallel.h>
-#include <omp.h>
 #include <c10/util/Exception.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <chrono>

@@ -33,6 +33,10 @@ struct PerceptionOptions {
   // is used only when the file does not say (0 / empty = not given).
   int detector_imgsz = 0;                   // input side; default 640
   std::vector<std::string> detector_names;  // class names by id; default "0", "1", ...
+  // How a stream of frames runs through the models (perception/pipeline.h):
+  // "split" puts the detector and the pose classifier on two threads, each
+  // with half the cores; "serial" runs both on one thread with all of them.
+  std::string pipeline = "split";
   // Loading path (see docs/models.md for the measurements behind the defaults).
   bool freeze = true;     // torch::jit::freeze
   bool optimize = false;  // torch::jit::optimize_for_inference

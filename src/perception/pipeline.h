@@ -28,6 +28,7 @@
 #include <condition_variable>
 #include <deque>
 #include <exception>
+#include <functional>
 #include <mutex>
 #include <opencv2/core.hpp>
 #include <string>
@@ -35,6 +36,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/error.h"
 #include "perception/perceiver.h"
 
 namespace doac {
@@ -47,6 +49,20 @@ struct PipelineOptions {
   size_t capacity = 2;  // frames waiting before each stage and at the output
   int cores = 0;        // cores to share; 0 = CpuRuntime().cores
 };
+
+// The pipeline PerceptionOptions::pipeline names ("split" or "serial").
+// Throws doac::Error naming --pipeline for anything else.
+inline PipelineOptions PipelineFor(const PerceptionOptions& p) {
+  PipelineOptions o;
+  if (p.pipeline == "split") {
+    o.split_stages = true;
+  } else if (p.pipeline == "serial") {
+    o.split_stages = false;
+  } else {
+    throw Error("--pipeline " + p.pipeline + ": expected split or serial");
+  }
+  return o;
+}
 
 namespace pipeline_internal {
 
@@ -128,7 +144,8 @@ class PerceptionPipeline {
         out_(opts.capacity) {
     const int cores = opts_.cores > 0 ? opts_.cores : CpuRuntime().cores;
     const int stages = opts_.split_stages ? 2 : 1;
-    threads_per_stage_ = opts_.stage_threads > 0 ? opts_.stage_threads : std::max(1, cores / stages);
+    threads_per_stage_ =
+        opts_.stage_threads > 0 ? opts_.stage_threads : std::max(1, cores / stages);
     if (opts_.split_stages) {
       detect_ = std::thread([this] { DetectLoop(&mid_); });
       pose_ = std::thread([this] { PoseLoop(); });
@@ -140,6 +157,7 @@ class PerceptionPipeline {
     in_.Close();
     mid_.Close();
     out_.Close();
+    if (feeder_.joinable()) feeder_.join();
     if (detect_.joinable()) detect_.join();
     if (pose_.joinable()) pose_.join();
   }
@@ -160,6 +178,34 @@ class PerceptionPipeline {
   }
   // No more frames: Pop hands out those in flight, then returns false.
   void CloseInput() { in_.Close(); }
+
+  // Feeds the pipeline from `read` on a thread of its own (at most once):
+  // `read` fills a frame and returns true, or returns false at the end. The
+  // input is closed after the last frame; an exception `read` throws ends
+  // the input too and is kept for feeder_error(). Use Pop on the caller's
+  // thread meanwhile.
+  void StartFeeder(std::function<bool(Meta*, cv::Mat*)> read) {
+    feeder_ = std::thread([this, read = std::move(read)] {
+      try {
+        for (;;) {
+          Meta m{};
+          cv::Mat bgr;
+          if (!read(&m, &bgr)) break;
+          if (!Push(std::move(m), std::move(bgr))) break;
+        }
+      } catch (...) {
+        std::lock_guard<std::mutex> l(count_mu_);
+        feeder_error_ = std::current_exception();
+      }
+      CloseInput();
+    });
+  }
+  // What the feeder's `read` threw (null when nothing); meaningful once Pop
+  // returned false.
+  std::exception_ptr feeder_error() const {
+    std::lock_guard<std::mutex> l(count_mu_);
+    return feeder_error_;
+  }
   // The next finished frame, in push order. Waits; false when the input is
   // closed and every frame came out. With `timeout_s` >= 0 it waits at most
   // that long and returns false with `*timed_out` set when nothing came.
@@ -246,7 +292,8 @@ class PerceptionPipeline {
   pipeline_internal::Queue<Item> in_, mid_, out_;
   mutable std::mutex count_mu_;
   size_t pushed_ = 0, popped_ = 0;
-  std::thread detect_, pose_;
+  std::exception_ptr feeder_error_;
+  std::thread feeder_, detect_, pose_;
 };
 
 }  // namespace doac

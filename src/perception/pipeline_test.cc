@@ -40,7 +40,8 @@ class FakePerceiver : public Perceiver {
       // Frame 0's pose waits for frame 1's detector to start: it can only
       // start when the stages run on threads of their own.
       std::unique_lock<std::mutex> l(mu_);
-      pose0_saw_detect1 = cv_.wait_for(l, std::chrono::seconds(20), [&] { return detect1_started_; });
+      pose0_saw_detect1 =
+          cv_.wait_for(l, std::chrono::seconds(20), [&] { return detect1_started_; });
     }
     PoseProbs p{};
     p[0] = bgr.at<uint8_t>(0, 0) / 255.f;
@@ -143,6 +144,40 @@ TEST(PerceptionPipeline, PopTimesOutWhenNothingIsReady) {
   pipe.CloseInput();
   EXPECT_FALSE(pipe.Pop(&it, -1, &timed_out));
   EXPECT_FALSE(timed_out);
+}
+
+TEST(PerceptionPipeline, FeederFeedsInOrderAndKeepsItsError) {
+  FakePerceiver p;
+  PerceptionPipeline<int> pipe(&p, PipelineOptions{});
+  int n = 0;
+  pipe.StartFeeder([&](int* meta, cv::Mat* bgr) {
+    if (n == 5) throw std::runtime_error("decode failed at 5");
+    *meta = n;
+    *bgr = Frame(n);
+    ++n;
+    return true;
+  });
+  PerceptionPipeline<int>::Item it;
+  int next = 0;
+  while (pipe.Pop(&it)) EXPECT_EQ(it.meta, next++);
+  EXPECT_EQ(next, 5);
+  ASSERT_TRUE(pipe.feeder_error());
+  EXPECT_THROW(std::rethrow_exception(pipe.feeder_error()), std::runtime_error);
+}
+
+TEST(PerceptionPipeline, TornDownWhileFullDoesNotHang) {
+  FakePerceiver p;
+  auto pipe = std::make_unique<PerceptionPipeline<int>>(&p, PipelineOptions{});
+  int n = 0;
+  pipe->StartFeeder([&](int* meta, cv::Mat* bgr) {
+    *meta = n;
+    *bgr = Frame(n++ % 200);
+    return true;  // an endless source: only the destructor stops it
+  });
+  PerceptionPipeline<int>::Item it;
+  ASSERT_TRUE(pipe->Pop(&it));
+  pipe.reset();  // must return (threads blocked on full queues are released)
+  SUCCEED();
 }
 
 TEST(PerceptionPipeline, PushAfterCloseIsRefused) {

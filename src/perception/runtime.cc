@@ -1,10 +1,9 @@
 #include "perception/runtime.h"
 
 #include <ATen/Parallel.h>
-#include <torch/cuda.h>
-
 #include <dlfcn.h>
 #include <sched.h>
+#include <torch/cuda.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -86,7 +85,9 @@ BlasInfo LoadedBlas() {
   }
   const int mode = parallel();
   b.name = std::string("OpenBLAS ") + config() +
-           (mode == 2 ? " (OpenMP)" : mode == 1 ? " (pthreads)" : " (serial)");
+           (mode == 2   ? " (OpenMP)"
+            : mode == 1 ? " (pthreads)"
+                        : " (serial)");
   b.shares_omp_pool = mode != 1;
   return b;
 }

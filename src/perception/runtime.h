@@ -37,8 +37,8 @@ int AvailableCores();
 // whether its GEMMs run on ATen's OpenMP threads (OpenBLAS built with
 // OpenMP, or single-threaded) rather than on worker threads of its own.
 struct BlasInfo {
-  std::string name;               // "unknown" when not OpenBLAS
-  bool shares_omp_pool = false;   // no threads of its own beside OpenMP's
+  std::string name;              // "unknown" when not OpenBLAS
+  bool shares_omp_pool = false;  // no threads of its own beside OpenMP's
 };
 BlasInfo LoadedBlas();
 

@@ -4,9 +4,11 @@
 #include <optional>
 
 #include "core/error.h"
+#include "media/prefetch_source.h"
 #include "media/srt.h"
 #include "media/trace.h"
 #include "media/video_source.h"
+#include "perception/pipeline.h"
 #include "vehicle/vehicle.h"
 
 namespace doac {
@@ -110,61 +112,90 @@ class TraceSource : public FrameSource {
   std::optional<SrtTrack> srt_;
 };
 
-// A video through the real models.
+// A video through the real models: decoded ahead on its own thread
+// (media/prefetch_source.h) and perceived by the two-stage pipeline
+// (perception/pipeline.h), so decoding, detection and pose overlap. The
+// mission sees the frames in order, each as it comes out of the pipeline.
 class VideoModelSource : public FrameSource {
  public:
   VideoModelSource(const std::string& path, const RecordedSourceOptions& opts) : path_(path) {
     if (!opts.make_perceiver && opts.perception.detector_path.empty()) {
       throw Error(path + ": replaying a video needs --detector (and --pose for poses)");
     }
-    video_ = OpenVideoSource(path);
+    const PipelineOptions pipeline = PipelineFor(opts.perception);
+    video_ = std::make_unique<PrefetchSource>(OpenVideoSource(path), PrefetchOptions{});
     perceiver_ = opts.make_perceiver ? opts.make_perceiver() : MakePerceiver(opts.perception);
     if (!perceiver_->HasPose()) {
       opts.log(path + ": no pose model (--pose); the mission will never see a flank");
     }
     srt_ = Sidecar(path, opts);
+    pipe_ = std::make_unique<PerceptionPipeline<Meta>>(perceiver_.get(), pipeline);
+    pipe_->StartFeeder([this](Meta* m, cv::Mat* bgr) {
+      VideoFrame f;
+      m->available_s = Now();
+      if (!video_->Read(&f)) return false;
+      m->index = f.index;
+      m->t = f.t;
+      *bgr = std::move(f.bgr);
+      return true;
+    });
   }
+  ~VideoModelSource() override { pipe_.reset(); }  // stops the threads before the video goes
 
-  DecodeStats decode_stats() const override { return video_->decode_stats(); }
+  // The counts once the mission has read the whole video; none when it
+  // stopped early (how far the decoder got ahead must not show in a summary).
+  DecodeStats decode_stats() const override {
+    return ended_ ? video_->decode_stats() : DecodeStats{};
+  }
 
   bool Next(std::optional<Observation>* obs) override {
     obs->reset();
+    PerceptionPipeline<Meta>::Item it;
+    if (!pipe_->Pop(&it)) {
+      ended_ = true;
+      if (pipe_->feeder_error()) std::rethrow_exception(pipe_->feeder_error());
+      return false;
+    }
+    if (!it.error.empty()) throw Error(it.error);
+    cur_index_ = it.meta.index;
+    cur_image_ = it.bgr;
     Observation o;
-    o.available_s = Now();
-    if (!video_->Read(&cur_)) return false;
-    o.frame.frame_idx = cur_.index;
-    o.frame.t = cur_.t;
-    o.frame.width = cur_.bgr.cols;
-    o.frame.height = cur_.bgr.rows;
-    o.frame.detections = perceiver_->Process(cur_.bgr);
-    if (srt_) o.frame.telemetry = srt_->AtFrame(cur_.index, video_->fps());
+    o.available_s = it.meta.available_s;
+    o.frame.frame_idx = it.meta.index;
+    o.frame.t = it.meta.t;
+    o.frame.width = it.bgr.cols;
+    o.frame.height = it.bgr.rows;
+    o.frame.detections = std::move(it.dets);
+    if (srt_) o.frame.telemetry = srt_->AtFrame(it.meta.index, video_->fps());
     o.perceived_s = Now();
-    o.image = cur_.bgr;
+    o.image = it.bgr;
     *obs = std::move(o);
     return true;
   }
   double Now() override { return MonotonicSeconds(); }
   cv::Mat ImageOf(int64_t idx) override {
-    if (idx == cur_.index) return cur_.bgr;
+    if (idx == cur_index_) return cur_image_;
     // An earlier frame (the paper's timeout keeps the approach's best box):
-    // fetch it, then put the reader back where it was.
+    // the prefetcher fetches it between two reads and then goes on.
     VideoFrame old;
-    const int64_t here = cur_.index;
-    const bool ok = video_->ReadAt(idx, &old);
-    VideoFrame again;
-    if (!video_->ReadAt(here, &again)) {
-      throw Error(path_ + ": cannot seek back to frame " + std::to_string(here));
-    }
-    return ok ? old.bgr : cv::Mat();
+    return video_->ReadAt(idx, &old) ? old.bgr : cv::Mat();
   }
   std::vector<std::string> ClassNames() const override { return perceiver_->DetClasses(); }
 
  private:
+  struct Meta {
+    int64_t index = 0;
+    double t = 0;
+    double available_s = 0;  // when reading this frame began
+  };
   std::string path_;
-  std::unique_ptr<VideoSource> video_;
+  std::unique_ptr<PrefetchSource> video_;
   std::unique_ptr<Perceiver> perceiver_;
   std::optional<SrtTrack> srt_;
-  VideoFrame cur_;
+  std::unique_ptr<PerceptionPipeline<Meta>> pipe_;
+  int64_t cur_index_ = -1;
+  cv::Mat cur_image_;
+  bool ended_ = false;
 };
 
 }  // namespace
