@@ -198,7 +198,7 @@ if(DOAC_BUILD_BENCH)
     foreach(b ${DOAC_BENCH_SRCS})
       get_filename_component(bn ${b} NAME_WE)
       add_executable(${bn} ${b})
-      target_link_libraries(${bn} PRIVATE doac_eval doac_perception doac_media doac_sim
+      target_link_libraries(${bn} PRIVATE doac_batch doac_eval doac_perception doac_media doac_sim
                             doac_mission doac_core benchmark::benchmark ${TORCH_LIBRARIES})
     endforeach()
   endif()

@@ -86,9 +86,12 @@ void RunTrace(const TraceArgs& a) {
   const TraceVideoStats st = TraceVideo(std::move(src), *perceiver, a.out, o);
   progress.Finish();
   if (!a.quiet) {
-    std::fprintf(stderr, "doac trace: %lld frames processed, %lld detections -> %s\n",
-                 static_cast<long long>(st.processed), static_cast<long long>(st.detections),
-                 a.out.c_str());
+    std::fprintf(stderr,
+                 "doac trace: %lld frames processed in %.1f s (%.2f frames/s, %s pipeline), %lld "
+                 "detections -> %s\n",
+                 static_cast<long long>(st.processed), st.seconds,
+                 st.seconds > 0 ? st.processed / st.seconds : 0.0, a.perception.pipeline.c_str(),
+                 static_cast<long long>(st.detections), a.out.c_str());
   }
 }
 

@@ -113,6 +113,37 @@ void WriteRandomYolo11(const std::string& path, char scale, const std::vector<st
   SaveModule(m, path, {{"config.txt", YoloConfigJson(names, imgsz)}});
 }
 
+void WriteRandomYolo11WithBoxes(const std::string& path, char scale,
+                                const std::vector<std::string>& names,
+                                const std::vector<FixtureBox>& boxes, int imgsz, uint64_t seed) {
+  CheckImgsz(imgsz, path);
+  const int nc = static_cast<int>(names.size());
+  if (nc == 0) throw Error(path + ": a detector needs at least one class name");
+  if (boxes.empty()) throw Error(path + ": give at least one box");
+  torch::Tensor fixed = torch::zeros({1, 4 + nc, static_cast<int64_t>(boxes.size())});
+  auto acc = fixed.accessor<float, 3>();
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    const FixtureBox& b = boxes[i];
+    if (b.cls < 0 || b.cls >= nc) throw Error(path + ": fixture box class out of range");
+    acc[0][0][i] = b.cx;
+    acc[0][1][i] = b.cy;
+    acc[0][2][i] = b.w;
+    acc[0][3][i] = b.h;
+    acc[0][4 + b.cls][i] = b.score;
+  }
+  torch::jit::Module m("Yolo11WithBoxes");
+  m.register_module("yolo", BuildYolo11Script(scale, nc, imgsz, seed));
+  m.register_buffer("fixed", fixed);
+  m.register_attribute("k", c10::IntType::get(), static_cast<int64_t>(boxes.size()));
+  m.define(R"JIT(
+def forward(self, x):
+    y = self.yolo.forward(x).clone()
+    y[:, :, 0:self.k] = self.fixed
+    return y
+)JIT");
+  SaveModule(m, path, {{"config.txt", YoloConfigJson(names, imgsz)}});
+}
+
 void WriteRandomVitClassifier(const std::string& path, uint64_t seed, int depth, int input_size) {
   if (depth < 1 || depth > 12) throw Error(path + ": ViT-S/14 depth must be 1..12");
   if (input_size < 14) throw Error(path + ": input size must be >= 14");

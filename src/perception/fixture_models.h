@@ -53,6 +53,15 @@ void WriteFixedPoseClassifier(const std::string& path, const std::vector<float>&
 void WriteRandomYolo11(const std::string& path, char scale, const std::vector<std::string>& names,
                        int imgsz = 640, uint64_t seed = 0);
 
+// The same random YOLO11, run in full on every frame, whose first
+// boxes.size() anchors then carry `boxes_in_input_px` (as WriteFixedDetector):
+// a trained detector's cost and a steady set of detections, so that
+// benchmarks of the whole pipeline also run the pose classifier each frame.
+void WriteRandomYolo11WithBoxes(const std::string& path, char scale,
+                                const std::vector<std::string>& names,
+                                const std::vector<FixtureBox>& boxes_in_input_px, int imgsz = 640,
+                                uint64_t seed = 0);
+
 // A DINOv2 ViT-S/14 + MLP head (LayerNorm -> 256 -> 128 -> 8) classifier with
 // RANDOM weights (deterministic per seed), written as TorchScript with
 // doac.json (class names in the published checkpoint's order: front,

@@ -299,3 +299,43 @@ TEST_F(PerceiverTest, RandomYolo11LoadsWithTheExportContract) {
 
 }  // namespace
 }  // namespace doac
+
+namespace doac {
+namespace {
+
+TEST_F(PerceiverTest, RandomYolo11WithBoxesDetectsItsBoxesAndStagesSplitAsProcess) {
+  // Two boxes in the 128 px input; a 256x128 frame letterboxes with scale 0.5
+  // and 32 px of padding above and below.
+  WriteRandomYolo11WithBoxes(P("boxes.torchscript"), 'n', {"zebra"},
+                             {{40, 64, 20, 10, 0, 0.9f}, {90, 70, 16, 12, 0, 0.8f}}, 128);
+  WriteRandomVitClassifier(P("vit.pt"), 0, /*depth=*/1, /*input_size=*/28);
+  PerceptionOptions o;
+  o.detector_path = P("boxes.torchscript");
+  o.pose_path = P("vit.pt");
+  auto p = MakePerceiver(o);
+  cv::Mat frame(128, 256, CV_8UC3);
+  cv::randu(frame, 0, 255);
+  const std::vector<Detection> dets = p->Process(frame);
+  ASSERT_EQ(dets.size(), 2u);
+  EXPECT_NEAR(dets[0].box.x1, (40 - 10) * 2, 1e-3);
+  EXPECT_NEAR(dets[0].box.y1, (64 - 5 - 32) * 2, 1e-3);
+  EXPECT_NEAR(dets[1].box.x2, (90 + 8) * 2, 1e-3);
+  EXPECT_TRUE(dets[0].pose.has_value());
+  EXPECT_TRUE(dets[1].pose.has_value());
+  // Detect then AddPoses gives what Process gives.
+  StageTimes t;
+  std::vector<Detection> staged = p->Detect(frame, &t);
+  ASSERT_EQ(staged.size(), 2u);
+  EXPECT_FALSE(staged[0].pose.has_value());
+  EXPECT_GT(t.detector_ms, 0);
+  p->AddPoses(frame, &staged, &t);
+  for (size_t i = 0; i < 2; ++i) {
+    ASSERT_TRUE(staged[i].pose.has_value());
+    for (int k = 0; k < 8; ++k) EXPECT_NEAR((*staged[i].pose)[k], (*dets[i].pose)[k], 1e-5);
+  }
+  EXPECT_GT(t.pose_ms, 0);
+  EXPECT_THROW(WriteRandomYolo11WithBoxes(P("none.pt"), 'n', {"a"}, {}, 128), Error);
+}
+
+}  // namespace
+}  // namespace doac
