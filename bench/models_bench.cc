@@ -47,7 +47,7 @@ constexpr int kW = 3840, kH = 2160;
 struct Assets {
   std::string dir, detector, pose_pth, pose_pt, clip;
   std::string detector_boxes[3];  // [k]: k fixed boxes (1 or 2)
-  std::vector<cv::Mat> frames;  // the clip's frames, decoded
+  std::vector<cv::Mat> frames;    // the clip's frames, decoded
 };
 
 cv::Mat BaseImage() {
@@ -125,7 +125,8 @@ enum class PoseKind { kNative, kTorchScript, kNativeInt8 };
 
 void BM_Pose(benchmark::State& state, PoseKind kind) {
   const Assets& a = Get();
-  PerceptionOptions o = Options(a.detector, kind == PoseKind::kTorchScript ? a.pose_pt : a.pose_pth);
+  PerceptionOptions o =
+      Options(a.detector, kind == PoseKind::kTorchScript ? a.pose_pt : a.pose_pth);
 #ifdef DOAC_BENCH_HAS_INT8
   o.pose_int8 = kind == PoseKind::kNativeInt8;
 #else
@@ -139,9 +140,7 @@ void BM_Pose(benchmark::State& state, PoseKind kind) {
   const std::vector<Box> boxes = {Box{1140, 720, 1860, 1200}};
   for (auto _ : state) benchmark::DoNotOptimize(p->ClassifyPoses(frame, boxes));
 }
-BENCHMARK_CAPTURE(BM_Pose, native, PoseKind::kNative)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Pose, native, PoseKind::kNative)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_Pose, torchscript, PoseKind::kTorchScript)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

@@ -41,7 +41,7 @@ constexpr const char* kReadme =
     "                         doac's fastest CPU path (see docs/models.md).\n"
     "yolo11<scale>_boxes.torchscript\n"
     "                         The same random YOLO11, run in full, whose output always\n"
-    "                         holds two fixed boxes: a detector's cost with detections,\n"
+    "                         holds one fixed box: a detector's cost with a detection,\n"
     "                         so that benchmarks also run the pose classifier.\n"
     "red_blob_detector.torchscript\n"
     "                         A detector in the ultralytics export format (640 px,\n"
@@ -59,12 +59,11 @@ void RunMakeModels(const MakeModelsArgs& a) {
   const std::string yolo = a.out + "/yolo11" + a.scale + "_random.torchscript";
   WriteRandomYolo11(yolo, a.scale[0], kSpecies, 640, a.seed);
   std::printf("wrote %s (random weights)\n", yolo.c_str());
-  // Two animals near the middle of a 16:9 frame letterboxed to 640x360.
+  // One animal near the middle of a 16:9 frame letterboxed to 640x360.
   const std::string boxes = a.out + "/yolo11" + a.scale + "_boxes.torchscript";
-  WriteRandomYolo11WithBoxes(boxes, a.scale[0], kSpecies,
-                             {{250, 300, 120, 80, 0, 0.9f}, {420, 330, 90, 70, 0, 0.8f}}, 640,
+  WriteRandomYolo11WithBoxes(boxes, a.scale[0], kSpecies, {{250, 300, 120, 80, 0, 0.9f}}, 640,
                              a.seed);
-  std::printf("wrote %s (random weights + 2 fixed boxes)\n", boxes.c_str());
+  std::printf("wrote %s (random weights + 1 fixed box)\n", boxes.c_str());
   const std::string blob = a.out + "/red_blob_detector.torchscript";
   WriteRedBlobDetector(blob, {"animal"}, 640);
   std::printf("wrote %s (boxes red pixels)\n", blob.c_str());

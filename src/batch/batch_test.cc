@@ -381,6 +381,55 @@ TEST(TraceVideo, EveryNKeepsRealTimestamps) {
                Error);
 }
 
+TEST(TraceVideo, SplitPipelineWritesWhatSerialWrites) {
+  const fs::path dir = Scratch("split");
+  const std::string det = (dir / "boxes.torchscript").string();
+  WriteFixedDetector(det, {{160, 160, 100, 75, 0, 0.9f}, {60, 200, 40, 30, 0, 0.7f}}, {"zebra"},
+                     320);
+  const std::string pose = (dir / "vit.pth").string();
+  WriteRandomVitCheckpoint(pose, 3, /*depth=*/2);
+  const std::string video = WriteClip(dir / "c.avi", 12);
+  std::vector<std::vector<TraceFrame>> traces;
+  for (const std::string mode : {"serial", "split"}) {
+    PerceptionOptions po;
+    po.detector_path = det;
+    po.pose_path = pose;
+    po.warmup = 0;
+    po.pipeline = mode;
+    const auto perceiver = MakePerceiver(po);
+    TraceVideoOptions o;
+    o.max_frames = 9;
+    o.pipeline = PipelineFor(po);
+    const std::string out = (dir / (mode + ".jsonl")).string();
+    const TraceVideoStats s = TraceVideo(OpenVideoSource(video), *perceiver, out, o);
+    EXPECT_EQ(s.processed, 9) << mode;
+    traces.push_back(ReadTrace(out));
+  }
+  ASSERT_EQ(traces[0].size(), 9u);
+  ASSERT_EQ(traces[1].size(), 9u);
+  for (size_t i = 0; i < 9; ++i) {
+    EXPECT_EQ(traces[1][i].frame, static_cast<int64_t>(i) + 1);  // in order
+    ASSERT_EQ(traces[0][i].detections.size(), 2u);
+    ASSERT_EQ(traces[1][i].detections.size(), 2u);
+    for (size_t k = 0; k < 2; ++k) {
+      const Detection& a = traces[0][i].detections[k];
+      const Detection& b = traces[1][i].detections[k];
+      EXPECT_FLOAT_EQ(a.box.x1, b.box.x1);
+      EXPECT_FLOAT_EQ(a.box.y2, b.box.y2);
+      ASSERT_TRUE(a.pose && b.pose);
+      for (int c = 0; c < 8; ++c) EXPECT_NEAR((*a.pose)[c], (*b.pose)[c], 1e-5);
+    }
+  }
+  PerceptionOptions bad;
+  bad.pipeline = "parallel";
+  try {
+    PipelineFor(bad);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "--pipeline parallel: expected split or serial");
+  }
+}
+
 TEST(SbatchScript, ArrayResourcesAndTheExactCommand) {
   SbatchOptions o;
   o.array = 4;
