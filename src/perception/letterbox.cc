@@ -29,7 +29,7 @@ Box Letterbox::ToSource(const Box& b) const {
   return s.Clipped(src_w, src_h);
 }
 
-void LetterboxToChw(const cv::Mat& bgr, const Letterbox& lb, float* chw) {
+void LetterboxToChw(const cv::Mat& bgr, const Letterbox& lb, float* out, PixelLayout layout) {
   if (bgr.type() != CV_8UC3) throw Error("letterbox: expected an 8-bit BGR image");
   cv::Mat resized;
   if (lb.new_w == bgr.cols && lb.new_h == bgr.rows) {
@@ -40,11 +40,23 @@ void LetterboxToChw(const cv::Mat& bgr, const Letterbox& lb, float* chw) {
   const int s = lb.size;
   const size_t plane = static_cast<size_t>(s) * s;
   const float pad = 114.f / 255.f;
-  float* r = chw;
-  float* g = chw + plane;
-  float* b = chw + 2 * plane;
-  std::fill(chw, chw + 3 * plane, pad);
+  std::fill(out, out + 3 * plane, pad);
   constexpr float k = 1.f / 255.f;
+  if (layout == PixelLayout::kInterleaved) {
+    for (int y = 0; y < lb.new_h; ++y) {
+      const uint8_t* row = resized.ptr<uint8_t>(y);
+      float* o = out + 3 * (static_cast<size_t>(y + lb.top) * s + lb.left);
+      for (int x = 0; x < lb.new_w; ++x) {
+        o[3 * x] = row[3 * x + 2] * k;
+        o[3 * x + 1] = row[3 * x + 1] * k;
+        o[3 * x + 2] = row[3 * x] * k;
+      }
+    }
+    return;
+  }
+  float* r = out;
+  float* g = out + plane;
+  float* b = out + 2 * plane;
   for (int y = 0; y < lb.new_h; ++y) {
     const uint8_t* row = resized.ptr<uint8_t>(y);
     const size_t o = static_cast<size_t>(y + lb.top) * s + lb.left;

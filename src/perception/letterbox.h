@@ -29,10 +29,17 @@ struct Letterbox {
 // dw, dh the half paddings.
 Letterbox ComputeLetterbox(int src_w, int src_h, int size);
 
-// Fills `chw` (3 * size * size floats, planes R, G, B) with the letterboxed
-// image scaled to 0..1; padding is 114/255. `bgr` is an 8-bit 3-channel
+// How LetterboxToChw lays out the 3 * size * size floats.
+enum class PixelLayout {
+  kPlanar,       // planes R, G, B (NCHW, contiguous)
+  kInterleaved,  // R, G, B per pixel (NCHW with channels-last strides)
+};
+
+// Fills `out` (3 * size * size floats) with the letterboxed image in RGB
+// order scaled to 0..1; padding is 114/255. `bgr` is an 8-bit 3-channel
 // OpenCV image. Resizing is bilinear (cv::INTER_LINEAR, as ultralytics).
-void LetterboxToChw(const cv::Mat& bgr, const Letterbox& lb, float* chw);
+void LetterboxToChw(const cv::Mat& bgr, const Letterbox& lb, float* out,
+                    PixelLayout layout = PixelLayout::kPlanar);
 
 }  // namespace doac
 

@@ -69,5 +69,21 @@ TEST(LetterboxTest, ChwIsRgbZeroToOneWithGreyPadding) {
   EXPECT_FLOAT_EQ(at(2, 20, 50), 0.f);
 }
 
+TEST(LetterboxTest, InterleavedHoldsTheSameValuesPerPixel) {
+  cv::Mat img(30, 50, CV_8UC3);
+  cv::randu(img, 0, 255);
+  const Letterbox lb = ComputeLetterbox(50, 30, 64);  // resized, padded
+  std::vector<float> chw(3 * 64 * 64), hwc(3 * 64 * 64);
+  LetterboxToChw(img, lb, chw.data());
+  LetterboxToChw(img, lb, hwc.data(), PixelLayout::kInterleaved);
+  for (int y = 0; y < 64; ++y) {
+    for (int x = 0; x < 64; ++x) {
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_FLOAT_EQ(hwc[(y * 64 + x) * 3 + c], chw[(c * 64 + y) * 64 + x]) << y << "," << x;
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace doac

@@ -52,7 +52,11 @@ YoloDetector::YoloDetector(const DetectorOptions& opts, const RuntimeOptions& rt
     throw Error(path_ + ": input size " + std::to_string(imgsz_) + " is not a multiple of 32");
   names_ = !meta.names.empty() ? meta.names : opts.fallback_names;
   module_ = PrepareOrKeep(std::move(m), rt, path_);
-  input_ = torch::full({1, 3, imgsz_, imgsz_}, 114.f / 255.f);
+  // Channels-last (NHWC strides): oneDNN's convolutions run on that layout
+  // without reordering every layer's input (17 % less time for YOLO11n on
+  // one core, docs/models.md); the letterbox writes it directly.
+  input_ = torch::full({1, 3, imgsz_, imgsz_}, 114.f / 255.f)
+               .contiguous(torch::MemoryFormat::ChannelsLast);
   // Check the output contract on a blank (grey) input, then warm up.
   const torch::Tensor y = RunForward(&module_, input_.to(device_), path_);
   anchors_ = YoloAnchorCount(imgsz_);
@@ -77,7 +81,7 @@ std::vector<RawDetection> YoloDetector::DetectOne(const cv::Mat& bgr, double* pr
                                                   double* fwd_ms, double* nms_ms) {
   auto t0 = std::chrono::steady_clock::now();
   const Letterbox lb = ComputeLetterbox(bgr.cols, bgr.rows, imgsz_);
-  LetterboxToChw(bgr, lb, input_.data_ptr<float>());
+  LetterboxToChw(bgr, lb, input_.data_ptr<float>(), PixelLayout::kInterleaved);
   const torch::Tensor x = device_.is_cpu() ? input_ : input_.to(device_);
   if (pre_ms) *pre_ms += MsSince(t0);
   t0 = std::chrono::steady_clock::now();
