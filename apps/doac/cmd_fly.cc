@@ -39,6 +39,8 @@ struct Args {
   int threads = 0;
   bool quiet = false;
   std::string ui, gcs;  // the live view and the ground station (ui/mission_view.h)
+  std::string perception = "pipelined";
+  bool no_predict = false;
 };
 
 void Run(Args a) {
@@ -47,6 +49,8 @@ void Run(Args a) {
   a.fly.config = cfg;
   a.fly.perception.device = a.device;
   a.fly.perception.threads = a.threads;
+  a.fly.pipelined = a.perception == "pipelined";
+  a.fly.predict = !a.no_predict;
   a.fly.status_line = !a.quiet && ::isatty(STDERR_FILENO);
   a.fly.stop = &g_stop;
   a.fly.abort = &g_abort;
@@ -78,6 +82,11 @@ void Run(Args a) {
       "over); perception p50 %.1f ms\n",
       s.latency_p50_ms, s.latency_p99_ms, a.fly.budget_ms, 100 * s.over_budget_frac,
       s.perception_p50_ms);
+  std::printf(
+      "fly: %.1f decisions/s (%lld predicted), perception age p50 %.1f ms, p99 %.1f ms; "
+      "perception %s, %lld frames late\n",
+      s.decisions_per_s, static_cast<long long>(s.predicted_decisions), s.perception_age_p50_ms,
+      s.perception_age_p99_ms, s.perception.c_str(), static_cast<long long>(s.frames_late));
   if (!s.watchdogs.empty()) std::printf("fly: safety layer acted: %s\n", s.watchdogs.c_str());
   if (!s.failsafe.empty()) std::printf("fly: failsafe: %s\n", s.failsafe.c_str());
   std::printf("fly: logs in %s\n", a.fly.out_dir.c_str());
@@ -105,6 +114,13 @@ void Setup(CLI::App& app) {
       ->check(Within(0, 1e7));
   sub->add_option("--device", a->device, "cpu or cuda[:N]")->capture_default_str();
   sub->add_option("--threads", a->threads, "torch threads (0: default)")->check(Within(0, 1024));
+  sub->add_option("--perception", a->perception,
+                  "pipelined (detector and pose stages on two threads) or serial")
+      ->check(CLI::IsMember({"pipelined", "serial"}))
+      ->capture_default_str();
+  sub->add_flag("--no-predict", a->no_predict,
+                "hold the last command between perceived frames (default: decide on the "
+                "tracker's predicted boxes every tick)");
   sub->add_flag("--quiet", a->quiet, "no live status line");
   sub->add_option("--ui", a->ui,
                   "serve the live view at [HOST:]PORT (loopback unless a host is given; the "

@@ -60,8 +60,24 @@ TrackController::TrackController(const Json& config)
       scene_(config) {}
 
 ControlOutput TrackController::Step(const FrameInput& frame) {
-  ControlOutput out;
   scene_.Update(frame, last_cmd_);
+  stepped_ = true;
+  return Decide();
+}
+
+std::optional<ControlOutput> TrackController::Predict(
+    double t, const std::optional<Telemetry>& telemetry) const {
+  if (!stepped_) return std::nullopt;
+  TrackController c = *this;
+  c.scene_ = scene_.Predicted(t, telemetry, last_cmd_);
+  ControlOutput out = c.Decide();
+  out.capture.reset();  // captures wait for a perceived frame
+  return out;
+}
+
+ControlOutput TrackController::Decide() {
+  ControlOutput out;
+  const FrameInput& frame = scene_.frame();
   const HerdStats herd = Herd(scene_.tracks());
   if (herd.count == 0) {
     out.state = MissionState::kSearch;

@@ -40,14 +40,21 @@ class TrackController : public Controller {
  public:
   explicit TrackController(const Json& config);
   ControlOutput Step(const FrameInput& frame) override;
+  // A copy of this controller decides on the scene predicted to `t`.
+  std::optional<ControlOutput> Predict(double t,
+                                       const std::optional<Telemetry>& telemetry) const override;
   bool Done() const override { return false; }
   std::string Name() const override { return "track"; }
 
  private:
+  // Everything Step does after the scene took the frame.
+  ControlOutput Decide();
+
   TrackBaselineConfig cfg_;
   OrbitConfig limits_;  // standoff and speed limits, shared with orbit
   TrackedScene scene_;
   Command last_cmd_;
+  bool stepped_ = false;
 };
 
 }  // namespace doac

@@ -61,6 +61,18 @@ class Controller {
   virtual ~Controller() = default;
   // Processes one frame. Frames arrive in time order.
   virtual ControlOutput Step(const FrameInput& frame) = 0;
+  // The decision for a tick without a new frame (live flight between
+  // detections): the command for the tracker's boxes predicted to time `t`
+  // (the frames' clock, FrameInput::t; not before the last frame's), with
+  // `telemetry` the vehicle's newest. Changes nothing in the controller and
+  // never captures: captures need a perceived frame with its image. nullopt
+  // when this controller does not predict (the loop holds its last command).
+  virtual std::optional<ControlOutput> Predict(double t,
+                                               const std::optional<Telemetry>& telemetry) const {
+    (void)t;
+    (void)telemetry;
+    return std::nullopt;
+  }
   // True once the mission is finished (no further commands needed).
   virtual bool Done() const = 0;
   // The profile's name: "paper" or "orbit" (or a baseline's).

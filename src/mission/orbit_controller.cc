@@ -221,8 +221,21 @@ ControlOutput OrbitController::Step(const FrameInput& frame) {
     return out;
   }
   scene_.Update(frame, last_cmd_);
-  const double t = frame.t;
+  return Decide(frame.t);
+}
 
+std::optional<ControlOutput> OrbitController::Predict(
+    double t, const std::optional<Telemetry>& telemetry) const {
+  if (done_ || !has_last_t_) return std::nullopt;
+  OrbitController c = *this;
+  c.scene_ = scene_.Predicted(t, telemetry, last_cmd_);
+  ControlOutput out = c.Decide(c.scene_.frame().t);
+  out.capture.reset();  // the copy's capture decision waits for a perceived frame
+  return out;
+}
+
+ControlOutput OrbitController::Decide(double t) {
+  ControlOutput out;
   // Keep the target while its track lives; give up when lost too long.
   const Track* tr = target_ >= 0 ? scene_.Find(target_) : nullptr;
   if (target_ >= 0 &&

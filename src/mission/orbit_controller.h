@@ -31,6 +31,9 @@ class OrbitController : public Controller {
  public:
   explicit OrbitController(const Json& config);
   ControlOutput Step(const FrameInput& frame) override;
+  // A copy of this controller decides on the scene predicted to `t`.
+  std::optional<ControlOutput> Predict(double t,
+                                       const std::optional<Telemetry>& telemetry) const override;
   bool Done() const override { return done_; }
   std::string Name() const override { return "orbit"; }
 
@@ -40,6 +43,8 @@ class OrbitController : public Controller {
   const FlankGoals& goals() const { return goals_; }
 
  private:
+  // Everything Step does after the scene took the frame, at time `t`.
+  ControlOutput Decide(double t);
   void Search(ControlOutput* out) const;
   // Chooses the next target; false when there is none.
   bool PickTarget(double t);

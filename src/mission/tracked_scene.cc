@@ -1,5 +1,6 @@
 #include "mission/tracked_scene.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
@@ -28,10 +29,7 @@ TrackedScene::TrackedScene(const Json& config)
   }
 }
 
-void TrackedScene::Update(const FrameInput& frame, const Command& last_cmd) {
-  frame_ = frame;
-  frame_.detections.clear();
-  focal_px_ = FrameFocalPx(camera_, frame.width);
+void TrackedScene::UpdateEgo(const FrameInput& frame, const Command& last_cmd) {
   // What moved the camera since the last frame: the commands, or what the
   // vehicle reports (velocities, and the yaw rate from successive headings).
   ego_ = ego_source_ == EgoSource::kCommands ? last_cmd : Command();
@@ -48,9 +46,12 @@ void TrackedScene::Update(const FrameInput& frame, const Command& last_cmd) {
     has_prev_yaw_ = true;
   }
   prev_t_ = frame.t;
+}
+
+CameraMotion TrackedScene::Camera() const {
   // Camera-motion compensation: yawing right or sliding right moves the
   // scene left in the image; flying forward pushes it out from the centre.
-  const CameraMotion camera = [this](const Track& tr, double dt) {
+  return [this](const Track& tr, double dt) {
     const Box b = tr.box();
     const double range = Range(tr);
     const double inv = std::isfinite(range) && range > 0.1 ? 1.0 / range : 0.0;
@@ -59,7 +60,14 @@ void TrackedScene::Update(const FrameInput& frame, const Command& last_cmd) {
     const double vy = y * ego_.forward * inv;
     return std::make_pair(vx * dt, vy * dt);
   };
-  tracker_.Update(filter_.Apply(frame.detections), frame.t, camera);
+}
+
+void TrackedScene::Update(const FrameInput& frame, const Command& last_cmd) {
+  frame_ = frame;
+  frame_.detections.clear();
+  focal_px_ = FrameFocalPx(camera_, frame.width);
+  UpdateEgo(frame, last_cmd);
+  tracker_.Update(filter_.Apply(frame.detections), frame.t, Camera());
   std::map<int, PoseFusion> kept;
   for (const Track& t : tracker_.tracks()) {
     auto it = fusion_.find(t.id);
@@ -68,6 +76,19 @@ void TrackedScene::Update(const FrameInput& frame, const Command& last_cmd) {
     kept.emplace(t.id, f);
   }
   fusion_ = std::move(kept);
+}
+
+TrackedScene TrackedScene::Predicted(double t, const std::optional<Telemetry>& telemetry,
+                                     const Command& last_cmd) const {
+  TrackedScene s = *this;
+  FrameInput now = frame_;
+  now.t = std::max(t, frame_.t);
+  if (telemetry) now.telemetry = telemetry;
+  s.frame_ = now;
+  // Ego motion over the gap as Update would see it on a frame at `t`.
+  s.UpdateEgo(now, last_cmd);
+  s.tracker_ = tracker_.Predicted(now.t, s.Camera());
+  return s;
 }
 
 const PoseFusion* TrackedScene::Fusion(int id) const {

@@ -34,6 +34,17 @@ class TrackedScene {
   // when the controller commands).
   void Update(const FrameInput& frame, const Command& last_cmd);
 
+  // This scene at time `t` (the frames' clock) with no new frame: the
+  // tracks predicted to `t` (ByteTracker::Predicted, with the same ego-motion
+  // compensation as Update), `telemetry` (the vehicle's newest; none keeps
+  // the last frame's) as the current frame's, poses and done marks as they
+  // are. Tracks keep their state: a track seen on the last frame still
+  // counts as seen, its ControlBox is its detection moved by the track's
+  // velocity. For the decision of a tick between detections
+  // (Controller::Predict); `*this` is not touched.
+  TrackedScene Predicted(double t, const std::optional<Telemetry>& telemetry,
+                         const Command& last_cmd) const;
+
   const std::vector<Track>& tracks() const { return tracker_.tracks(); }
   const Track* Find(int id) const { return tracker_.Find(id); }
   // The fused pose of a track (nullptr before its first classified frame).
@@ -72,6 +83,11 @@ class TrackedScene {
   const CaptureCriteria& criteria() const { return criteria_; }
 
  private:
+  // The body-frame motion since the previous frame (ego_) from `last_cmd`
+  // and the frame's telemetry; the image motion of a track it causes.
+  void UpdateEgo(const FrameInput& frame, const Command& last_cmd);
+  CameraMotion Camera() const;
+
   DetectionFilter filter_;
   ByteTracker tracker_;
   PoseFusionConfig pose_cfg_;

@@ -99,6 +99,14 @@ Json FlySummary::ToJson() const {
   return Json{{"frames_in", frames_in},
               {"frames_dropped", frames_dropped},
               {"frames_processed", frames_processed},
+              {"frames_late", frames_late},
+              {"perception", perception},
+              {"predict", predict},
+              {"decisions", decisions},
+              {"predicted_decisions", predicted_decisions},
+              {"decisions_per_s", decisions_per_s},
+              {"perception_age_p50_ms", perception_age_p50_ms},
+              {"perception_age_p99_ms", perception_age_p99_ms},
               {"commands", commands},
               {"hover_commands", hover_commands},
               {"captures", captures},
@@ -174,6 +182,8 @@ FlySummary RunFly(const FlyOptions& opts) {
   LiveSourceConfig lc;
   lc.control_hz = opts.control_hz;
   lc.image_history = opts.image_history;
+  lc.pipelined = opts.pipelined;
+  lc.cores = opts.perception.threads;  // --threads: the cores perception shares
   lc.on_video_error = [&supervisor](const std::string& what) {
     supervisor.Report(FailsafeCondition::kVideoError, what);
   };
@@ -204,6 +214,7 @@ FlySummary RunFly(const FlyOptions& opts) {
   lo.reengage = opts.reengage;
   lo.supervisor = &supervisor;
   lo.hold_on_error = true;
+  lo.predict = opts.predict;
   lo.observers.push_back(&log);
   for (MissionObserver* o : opts.observers) lo.observers.push_back(o);
   if (opts.customize) opts.customize(v, &lo);
@@ -216,6 +227,14 @@ FlySummary RunFly(const FlyOptions& opts) {
   sum.frames_in = source.frames_in();
   sum.frames_dropped = source.frames_dropped();
   sum.frames_processed = r.frames_perceived;
+  sum.frames_late = source.frames_late();
+  sum.perception = source.perception_mode();
+  sum.predict = opts.predict;
+  sum.decisions = r.decisions;
+  sum.predicted_decisions = r.predicted;
+  sum.decisions_per_s = r.seconds > 0 ? static_cast<double>(r.decisions) / r.seconds : 0;
+  sum.perception_age_p50_ms = LatencyPercentile(r.decision_age_ms, 50);
+  sum.perception_age_p99_ms = LatencyPercentile(r.decision_age_ms, 99);
   sum.commands = r.commands;
   sum.hover_commands = r.hover_commands;
   sum.captures = static_cast<int>(r.captures.size());

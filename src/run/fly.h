@@ -38,6 +38,14 @@ struct FlyOptions {
   Json config = Json::object();
   std::string out_dir = "fly_out";
   double control_hz = 30;
+  // Perception: the detector and pose stages pipelined on two threads
+  // (--perception pipelined, the default) or one after the other on one
+  // (serial). LiveSourceConfig::pipelined.
+  bool pipelined = true;
+  // Between perceived frames the controller decides on its tracker's boxes
+  // predicted to each tick (--no-predict: hold the last command).
+  // MissionLoopOptions::predict.
+  bool predict = true;
   double takeoff_alt_m = 0;                  // > 0: arm, take control and climb first
   double max_seconds = 0;                    // > 0: stop after this long
   bool status_line = false;                  // live status on stderr (a terminal)
@@ -59,11 +67,19 @@ struct FlyOptions {
 };
 
 struct FlySummary {
-  int64_t frames_in = 0;         // frames the capture thread read
-  int64_t frames_dropped = 0;    // skipped because perception was busy (+ source drops)
-  int64_t frames_processed = 0;  // perceived and given to the controller
-  int64_t commands = 0;          // setpoints handed to the vehicle
-  int64_t hover_commands = 0;    // of those, forced to hover by a watchdog
+  int64_t frames_in = 0;                 // frames the capture thread read
+  int64_t frames_dropped = 0;            // skipped because perception was busy (+ source drops)
+  int64_t frames_processed = 0;          // perceived and given to the controller
+  int64_t frames_late = 0;               // arrived over a frame period behind their timestamps
+  std::string perception = "pipelined";  // "pipelined" or "serial"
+  bool predict = true;
+  int64_t decisions = 0;            // controller decisions: frames stepped on + predictions
+  int64_t predicted_decisions = 0;  // of those, predictions between frames
+  double decisions_per_s = 0;
+  // Arrival of the perceived frame behind each decision to its command.
+  double perception_age_p50_ms = -1, perception_age_p99_ms = -1;
+  int64_t commands = 0;        // setpoints handed to the vehicle
+  int64_t hover_commands = 0;  // of those, forced to hover by a watchdog
   int captures = 0;
   double latency_p50_ms = -1, latency_p99_ms = -1, latency_max_ms = -1;
   double perception_p50_ms = -1;  // detector + pose per frame

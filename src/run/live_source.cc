@@ -2,7 +2,9 @@
 
 #include <condition_variable>
 #include <mutex>
+#include <optional>
 
+#include "perception/pipeline.h"
 #include "vehicle/vehicle.h"
 
 namespace doac {
@@ -13,7 +15,9 @@ struct Arrived {
   VideoFrame frame;
   double arrival_s = 0;
   Telemetry telemetry;
-  int64_t dropped_before = 0;  // frames replaced in the slot before this one
+  // Frames replaced in the newest-frame slot since the previous frame went
+  // to perception (each one this frame replaced, and what it had replaced).
+  int64_t dropped_before = 0;
 };
 
 // What perception made of one frame.
@@ -66,11 +70,68 @@ class Latest {
 
 }  // namespace
 
+// What travels with a frame through the pipeline (the image goes beside it).
+struct LiveSource::Meta {
+  int64_t index = 0;
+  double t = 0;
+  double arrival_s = 0;
+  Telemetry telemetry;
+  int64_t dropped_before = 0;
+};
+
 class LiveSource::Mailboxes {
  public:
-  Latest<Arrived> frames;
+  // The newest frame not yet handed to perception, and what the feed waits
+  // on: pushed frames the detector has not finished, frames not yet out.
+  std::mutex mu;
+  std::condition_variable cv;
+  std::optional<Arrived> pending;
+  int at_detector = 0, in_flight = 0;
+  bool input_over = false;  // the video ended or the source stops
+  int stages = 2;           // frames perception holds at most
+
+  std::unique_ptr<PerceptionPipeline<Meta>> pipe;
   Latest<Perceived> results;
   mutable std::mutex error_mu;
+
+  void DetectorFree() {
+    {
+      std::lock_guard<std::mutex> l(mu);
+      --at_detector;
+    }
+    cv.notify_all();
+  }
+};
+
+// The perceiver as the pipeline calls it: the same models, and a word to
+// the feed each time the detector is done with a frame (returned or threw),
+// so the next frame is picked at the moment the detector can start it.
+class LiveSource::Probe : public Perceiver {
+ public:
+  Probe(Perceiver* inner, Mailboxes* box) : inner_(inner), box_(box) {}
+  std::vector<Detection> Process(const cv::Mat& bgr) override { return inner_->Process(bgr); }
+  std::vector<Detection> ProcessTimed(const cv::Mat& bgr, StageTimes* times) override {
+    return inner_->ProcessTimed(bgr, times);
+  }
+  std::vector<Detection> Detect(const cv::Mat& bgr, StageTimes* times) override {
+    struct Free {
+      Mailboxes* box;
+      ~Free() { box->DetectorFree(); }
+    } free{box_};
+    return inner_->Detect(bgr, times);
+  }
+  void AddPoses(const cv::Mat& bgr, std::vector<Detection>* dets, StageTimes* times) override {
+    inner_->AddPoses(bgr, dets, times);
+  }
+  std::vector<PoseProbs> ClassifyPoses(const cv::Mat& bgr, const std::vector<Box>& b) override {
+    return inner_->ClassifyPoses(bgr, b);
+  }
+  const std::vector<std::string>& DetClasses() const override { return inner_->DetClasses(); }
+  bool HasPose() const override { return inner_->HasPose(); }
+
+ private:
+  Perceiver* inner_;
+  Mailboxes* box_;
 };
 
 LiveSource::LiveSource(std::unique_ptr<VideoSource> video, std::unique_ptr<Perceiver> perceiver,
@@ -81,69 +142,139 @@ LiveSource::LiveSource(std::unique_ptr<VideoSource> video, std::unique_ptr<Perce
       cfg_(cfg),
       box_(std::make_unique<Mailboxes>()) {
   last_frame_s_ = MonotonicSeconds();  // grace at start: the first frame is on its way
-  capture_ = std::thread([this] {
-    int64_t drops = 0;
-    while (!quit_) {
-      Arrived a;
-      bool got = false;
-      try {
-        got = video_->Read(&a.frame);
-      } catch (const std::exception& e) {
-        // Never out of this thread: the flight holds, and reading goes on.
-        ++video_errors_;
-        if (cfg_.on_video_error) cfg_.on_video_error(e.what());
-        std::this_thread::sleep_for(std::chrono::milliseconds(100));
-        continue;
-      }
-      if (!got) {
-        video_ended_ = true;
-        break;
-      }
-      a.arrival_s = MonotonicSeconds();
-      last_frame_s_ = a.arrival_s;
-      if (telemetry_) a.telemetry = telemetry_();
-      a.dropped_before = drops;
-      ++frames_in_;
-      if (box_->frames.Put(std::move(a))) {
-        ++drops;
+  probe_ = std::make_unique<Probe>(perceiver_.get(), box_.get());
+  PipelineOptions po;
+  po.split_stages = cfg_.pipelined;
+  po.cores = cfg_.cores;
+  po.capacity = 2;
+  box_->stages = cfg_.pipelined ? 2 : 1;
+  box_->pipe = std::make_unique<PerceptionPipeline<Meta>>(probe_.get(), po);
+  capture_ = std::thread([this] { CaptureLoop(); });
+  feed_ = std::thread([this] { FeedLoop(); });
+  collect_ = std::thread([this] { CollectLoop(); });
+}
+
+void LiveSource::CaptureLoop() {
+  bool have_origin = false;
+  double origin = 0;  // arrival minus timestamp of the first frame
+  const double period = video_->fps() > 0 ? 1.0 / video_->fps() : 1.0 / 30;
+  while (!quit_) {
+    Arrived a;
+    bool got = false;
+    try {
+      got = video_->Read(&a.frame);
+    } catch (const std::exception& e) {
+      // Never out of this thread: the flight holds, and reading goes on.
+      ++video_errors_;
+      if (cfg_.on_video_error) cfg_.on_video_error(e.what());
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      continue;
+    }
+    if (!got) {
+      video_ended_ = true;
+      break;
+    }
+    a.arrival_s = MonotonicSeconds();
+    last_frame_s_ = a.arrival_s;
+    if (!have_origin) {
+      have_origin = true;
+      origin = a.arrival_s - a.frame.t;
+    } else if (a.arrival_s - (origin + a.frame.t) > period) {
+      ++frames_late_;
+    }
+    if (telemetry_) a.telemetry = telemetry_();
+    ++frames_in_;
+    {
+      std::lock_guard<std::mutex> l(box_->mu);
+      if (box_->pending) {  // perception is busy: the older frame goes
+        a.dropped_before = box_->pending->dropped_before + 1;
         ++dropped_;
       }
+      box_->pending = std::move(a);
     }
-    box_->frames.Close();
-  });
-  perception_ = std::thread([this] {
-    while (!quit_) {
-      Arrived a;
-      if (!box_->frames.Take(&a, 0.1)) {
-        if (video_ended_) break;
-        continue;
-      }
-      Perceived p;
-      try {
-        p.dets = perceiver_->Process(a.frame.bgr);
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> l(box_->error_mu);
-        perception_error_ = e.what();
-        perception_failed_ = true;
-        break;
-      }
-      p.perceived_s = MonotonicSeconds();
-      p.in = std::move(a);
-      box_->results.Put(std::move(p));
+    box_->cv.notify_all();
+  }
+  {
+    std::lock_guard<std::mutex> l(box_->mu);
+    box_->input_over = true;
+  }
+  box_->cv.notify_all();
+}
+
+void LiveSource::FeedLoop() {
+  while (true) {
+    Arrived a;
+    {
+      std::unique_lock<std::mutex> l(box_->mu);
+      box_->cv.wait(l, [&] {
+        return quit_ || (box_->input_over && !box_->pending) ||
+               (box_->pending && box_->at_detector == 0 && box_->in_flight < box_->stages);
+      });
+      if (quit_ || !box_->pending) break;
+      a = std::move(*box_->pending);
+      box_->pending.reset();
+      ++box_->at_detector;
+      ++box_->in_flight;
     }
-    perception_done_ = true;
-    box_->results.Close();
-  });
+    Meta m;
+    m.index = a.frame.index;
+    m.t = a.frame.t;
+    m.arrival_s = a.arrival_s;
+    m.telemetry = a.telemetry;
+    m.dropped_before = a.dropped_before;
+    // The detector is free and nothing waits for it: this never blocks.
+    if (!box_->pipe->Push(std::move(m), std::move(a.frame.bgr))) break;
+  }
+  box_->pipe->CloseInput();
+}
+
+void LiveSource::CollectLoop() {
+  while (!quit_) {
+    PerceptionPipeline<Meta>::Item it;
+    bool timed_out = false;
+    if (!box_->pipe->Pop(&it, 0.1, &timed_out)) {
+      if (timed_out) continue;
+      break;  // the input closed and every frame came out
+    }
+    {
+      std::lock_guard<std::mutex> l(box_->mu);
+      --box_->in_flight;
+    }
+    box_->cv.notify_all();
+    if (!it.error.empty()) {
+      std::lock_guard<std::mutex> l(box_->error_mu);
+      perception_error_ = it.error;
+      perception_failed_ = true;
+      break;
+    }
+    Perceived p;
+    p.in.frame.index = it.meta.index;
+    p.in.frame.t = it.meta.t;
+    p.in.frame.bgr = std::move(it.bgr);
+    p.in.arrival_s = it.meta.arrival_s;
+    p.in.telemetry = it.meta.telemetry;
+    p.in.dropped_before = it.meta.dropped_before;
+    p.dets = std::move(it.dets);
+    p.perceived_s = MonotonicSeconds();
+    if (box_->results.Put(std::move(p))) ++dropped_;  // a tick never took the one before
+  }
+  perception_done_ = true;
+  box_->results.Close();
 }
 
 LiveSource::~LiveSource() { Stop(); }
 
 void LiveSource::Stop() {
-  quit_ = true;
-  box_->frames.Close();
+  {
+    std::lock_guard<std::mutex> l(box_->mu);
+    quit_ = true;
+  }
+  box_->cv.notify_all();
   box_->results.Close();
   if (capture_.joinable()) capture_.join();
-  if (perception_.joinable()) perception_.join();
+  if (feed_.joinable()) feed_.join();
+  if (collect_.joinable()) collect_.join();
+  box_->pipe.reset();  // finishes the frame in each stage, joins its threads
 }
 
 double LiveSource::Now() { return MonotonicSeconds(); }

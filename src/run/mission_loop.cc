@@ -1,5 +1,6 @@
 #include "run/mission_loop.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
@@ -109,6 +110,10 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
   double last_perception_s = t0;     // grace at start: the first frame is on its way
   std::deque<FrameInput> history;    // frames the controller saw, newest last
   std::optional<FrameInput> newest;  // the newest perceived frame (for ranging)
+  // The frame the controller last stepped on: its time and its arrival on
+  // the loop clock (the basis of predictions and of decision ages).
+  bool has_basis = false;
+  double basis_t = 0, basis_available_s = 0;
   std::optional<Observation> obs;
   Command held;  // the newest command, held between perceived frames
   bool finished = false;
@@ -190,7 +195,8 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
       }
       ev.telemetry = g.telemetry;
 
-      // The controller, on a new frame while the mission runs.
+      // The controller, on a new frame while the mission runs; between
+      // frames (predict) on its tracker's boxes predicted to this tick.
       ControlOutput out;
       bool stepped = false;
       if (obs && !paused && !finished) {
@@ -202,6 +208,21 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
         history.push_back(obs->frame);
         if (history.size() > opts.history_frames) history.pop_front();
         ev.output = &out;
+        has_basis = true;
+        basis_t = obs->frame.t;
+        basis_available_s = obs->available_s;
+      } else if (opts.predict && !obs && !paused && !finished && has_basis) {
+        const double t = basis_t + std::max(0.0, now - basis_available_s);
+        std::optional<ControlOutput> p =
+            ctl->Predict(t, vehicle ? std::optional<Telemetry>(g.telemetry) : std::nullopt);
+        if (p) {
+          out = std::move(*p);
+          out.capture.reset();  // captures need a perceived frame with its image
+          held = out.cmd;
+          ev.output = &out;
+          ev.predicted = true;
+          ++res.predicted;
+        }
       }
 
       // The command path, while the supervisor lets the mission command;
@@ -228,9 +249,15 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
         ev.sent = &sr;
       }
 
+      if (ev.output) {
+        // The age of the perception behind the decision as its command goes.
+        ev.perception_age_ms = 1000.0 * (source->Now() - basis_available_s);
+        ++res.decisions;
+        res.decision_age_ms.push_back(ev.perception_age_ms);
+      }
       if (stepped) {
         // Exposure (arrival) to command sent, on the loop clock.
-        ev.latency_ms = 1000.0 * (source->Now() - obs->available_s);
+        ev.latency_ms = ev.perception_age_ms;
         res.latency_ms.push_back(ev.latency_ms);
         if (files.events) files.events->Write(obs->frame, out, ev.latency_ms);
         if (out.capture) {

@@ -49,10 +49,17 @@ struct FrameEvent {
   double now_s = 0;                          // loop clock
   int64_t tick = 0;                          // from 1
   const Observation* observation = nullptr;  // the new perceived frame; null on ticks without
-  const ControlOutput* output = nullptr;     // the controller's decision; null when it did not step
-  Telemetry telemetry;                       // the vehicle's newest (replay: the frame's)
-  const SafetyResult* sent = nullptr;        // what went to the vehicle; null without one
-  double latency_ms = -1;  // as in events.csv; -1 when the controller did not step
+  // The controller's decision; null when it decided nothing this tick.
+  const ControlOutput* output = nullptr;
+  // The decision was a prediction (MissionLoopOptions::predict): no new
+  // frame, the tracker's boxes moved to this tick; it never captures.
+  bool predicted = false;
+  Telemetry telemetry;                 // the vehicle's newest (replay: the frame's)
+  const SafetyResult* sent = nullptr;  // what went to the vehicle; null without one
+  double latency_ms = -1;              // as in events.csv; -1 when the controller did not step
+  // With a decision: loop clock from the arrival (available_s) of the
+  // perceived frame behind it to its command; -1 without one.
+  double perception_age_ms = -1;
 };
 
 // A capture as written.
@@ -67,6 +74,8 @@ struct MissionResult {
   int64_t ticks = 0;             // loop iterations
   int64_t frames_perceived = 0;  // observations the source delivered
   int64_t frames = 0;            // frames the controller stepped on
+  int64_t decisions = 0;         // frames stepped on plus predicted decisions
+  int64_t predicted = 0;         // of those, predictions (MissionLoopOptions::predict)
   int64_t last_frame_idx = 0;    // the newest of those
   int64_t commands = 0;          // commands sent to the vehicle
   int64_t hover_commands = 0;    // of those, forced to zero by a watchdog
@@ -74,8 +83,9 @@ struct MissionResult {
   int64_t captures_dropped = 0;  // async_captures: captures the sink had no room for
   unsigned flags_seen = 0;       // every SafetyFlag raised
   std::vector<MissionCapture> captures;
-  std::vector<double> latency_ms;     // per stepped frame (events.csv latency_ms)
-  std::vector<double> perception_ms;  // per observation: available -> perceived
+  std::vector<double> latency_ms;       // per stepped frame (events.csv latency_ms)
+  std::vector<double> perception_ms;    // per observation: available -> perceived
+  std::vector<double> decision_age_ms;  // per decision: FrameEvent::perception_age_ms
   // The source's (EndReason), "signal", "max_seconds", "done", "failsafe_return" /
   // "failsafe_land" (the supervisor handed the vehicle to the autopilot),
   // "control_error" (hold_on_error: the loop threw; `error` says what).
@@ -126,6 +136,15 @@ struct MissionLoopOptions {
   // pilot takeover sends nothing until re-engaged. Null: one is made from
   // command_path.safety, logging its events through `log`.
   FailsafeSupervisor* supervisor = nullptr;
+  // On a tick without a new frame, while the mission runs, the controller
+  // decides on its tracker's boxes predicted to the tick
+  // (Controller::Predict; the frames' clock advanced by the loop clock
+  // since the arrival of the frame it last stepped on), so commands follow
+  // the animals at the tick rate between detections (live flight). A
+  // prediction never captures and never counts as perception: the stale-
+  // perception watch still ages from the newest perceived frame. Off: the
+  // newest command is held until the next frame.
+  bool predict = false;
   // Set (e.g. by SIGUSR2) to re-engage after a pilot takeover; cleared here.
   std::atomic<bool>* reengage = nullptr;
   // With a vehicle: a throw inside a tick (a log line, a capture error, an

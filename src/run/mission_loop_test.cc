@@ -247,6 +247,144 @@ TEST(MissionLoop, ReplayWithoutVehicleLogsTheControllersCommand) {
   fs::remove_all(dir);
 }
 
+// Ticks at 30 Hz on its own clock; a perceived frame on every `every`-th
+// tick from the first (only the first when `every` is 0), on a video clock
+// 10 s ahead of the loop's, arriving 50 ms before it is handed over.
+class SparseSource : public FrameSource {
+ public:
+  SparseSource(int ticks, int every) : n_(ticks), every_(every) {}
+  bool Next(std::optional<Observation>* obs) override {
+    obs->reset();
+    if (k_ >= n_) return false;
+    ++k_;
+    now_ = k_ / 30.0;
+    if (k_ == 1 || (every_ > 0 && (k_ - 1) % every_ == 0)) {
+      Observation o;
+      o.frame.frame_idx = k_;
+      o.frame.t = 10 + k_ / 30.0;
+      o.frame.width = 640;
+      o.frame.height = 360;
+      Detection d;
+      d.box = {100, 100, 104, 103};
+      d.conf = 0.9f;
+      o.frame.detections = {d};
+      o.available_s = now_ - 0.05;
+      o.perceived_s = now_;
+      *obs = o;
+    }
+    return true;
+  }
+  double Now() override { return now_; }
+  cv::Mat ImageOf(int64_t) override { return cv::Mat(); }
+  std::vector<std::string> ClassNames() const override { return {"zebra"}; }
+
+ private:
+  int n_, every_, k_ = 0;
+  double now_ = 0;
+};
+
+// Steps forward at 1 m/s; predicts forward at 0.25 m/s, with a capture the
+// loop must not act on.
+class Predicting : public Controller {
+ public:
+  explicit Predicting(std::vector<double>* asked) : asked_(asked) {}
+  ControlOutput Step(const FrameInput&) override {
+    ControlOutput out;
+    out.cmd.forward = 1;
+    return out;
+  }
+  std::optional<ControlOutput> Predict(double t, const std::optional<Telemetry>&) const override {
+    asked_->push_back(t);
+    ControlOutput out;
+    out.cmd.forward = 0.25f;
+    CaptureDecision c;
+    c.reason = "ratio_threshold";
+    out.capture = c;
+    return out;
+  }
+  bool Done() const override { return false; }
+  std::string Name() const override { return "predicting"; }
+
+ private:
+  std::vector<double>* asked_;
+};
+
+struct Decisions : public MissionObserver {
+  void OnFrame(const FrameEvent& e) override {
+    predicted.push_back(e.predicted);
+    age_ms.push_back(e.perception_age_ms);
+    decided.push_back(e.output != nullptr);
+  }
+  std::vector<bool> predicted, decided;
+  std::vector<double> age_ms;
+};
+
+TEST(MissionLoop, PredictionsBetweenFramesCarryTheirAgeAndNeverCapture) {
+  SparseSource src(12, 4);  // frames on ticks 1, 5, 9
+  RecordingVehicle v;
+  std::vector<double> asked;
+  MissionLoopOptions o = Options(&v, "", [&] { return new Predicting(&asked); });
+  o.predict = true;
+  Decisions d;
+  o.observers = {&d};
+  const MissionResult r = RunMission(&src, o);
+  EXPECT_EQ(r.frames, 3);
+  EXPECT_EQ(r.predicted, 9);
+  EXPECT_EQ(r.decisions, 12);
+  ASSERT_EQ(r.decision_age_ms.size(), 12u);
+  ASSERT_EQ(asked.size(), 9u);
+  ASSERT_EQ(d.predicted.size(), 12u);
+  int p = 0;
+  for (int k = 1; k <= 12; ++k) {
+    const int basis = 1 + 4 * ((k - 1) / 4);  // the frame stepped on last
+    EXPECT_EQ(d.predicted[k - 1], k != basis) << k;
+    EXPECT_TRUE(d.decided[k - 1]);
+    // Arrival of the frame behind the decision to its command.
+    EXPECT_NEAR(d.age_ms[k - 1], 1000 * ((k - basis) / 30.0 + 0.05), 1e-6) << k;
+    EXPECT_NEAR(r.decision_age_ms[k - 1], d.age_ms[k - 1], 1e-9);
+    // The frame's time moved on by the loop clock since the frame arrived.
+    if (k != basis) {
+      EXPECT_NEAR(asked[p++], 10 + k / 30.0 + 0.05, 1e-9) << k;
+    }
+  }
+  EXPECT_TRUE(r.captures.empty());
+  EXPECT_EQ(v.triggers, 0);
+  ASSERT_EQ(v.sent.size(), 13u);  // 12 ticks and the hover at the end
+  EXPECT_FLOAT_EQ(v.sent[0].forward, 1);
+  EXPECT_FLOAT_EQ(v.sent[1].forward, 0.25f);  // the prediction flew
+  EXPECT_FLOAT_EQ(v.sent[4].forward, 1);
+  // Frame latencies stay those of the perceived frames.
+  ASSERT_EQ(r.latency_ms.size(), 3u);
+  for (double ms : r.latency_ms) EXPECT_NEAR(ms, 50, 1e-6);
+
+  // Off: the command is held, nothing is predicted.
+  SparseSource again(12, 4);
+  asked.clear();
+  MissionLoopOptions off = Options(&v, "", [&] { return new Predicting(&asked); });
+  const MissionResult h = RunMission(&again, off);
+  EXPECT_TRUE(asked.empty());
+  EXPECT_EQ(h.predicted, 0);
+  EXPECT_EQ(h.decisions, 3);
+}
+
+// The stale-perception watch ages from the newest perceived frame, not from
+// the newest prediction: one frame, then 2 s of predictions, then a hover.
+TEST(MissionLoop, StalePerceptionWatchIsNotFooledByPredictions) {
+  SparseSource src(60, 0);
+  RecordingVehicle v;
+  std::vector<double> asked;
+  MissionLoopOptions o = Options(&v, "", [&] { return new Predicting(&asked); });
+  o.predict = true;
+  o.command_path.safety.perception_timeout_s = 0.5;
+  const MissionResult r = RunMission(&src, o);
+  // The supervisor holds once the frame is 0.5 s old: ticks 2..16 predicted.
+  EXPECT_EQ(r.predicted, 15) << r.failsafe;
+  EXPECT_NE(r.failsafe.find("stale_perception"), std::string::npos) << r.failsafe;
+  ASSERT_EQ(v.sent.size(), 61u);
+  EXPECT_FLOAT_EQ(v.sent[5].forward, 0.25f);  // 0.13 s after the frame: the prediction
+  for (size_t i = 20; i < 60; ++i) EXPECT_TRUE(v.sent[i].IsZero()) << i;  // > 0.5 s: hover
+}
+
 // The range estimate needs no ground truth and no altitude: on the ground
 // (alt 0) a big box still stops motion toward the animal.
 TEST(CommandPath, StandoffHoldsWithoutAltitude) {

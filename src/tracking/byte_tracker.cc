@@ -43,6 +43,30 @@ void ByteTracker::Reset() {
   has_t_ = false;
 }
 
+ByteTracker ByteTracker::Predicted(double t, const CameraMotion& camera) const {
+  ByteTracker out = *this;
+  if (!has_t_ || !(t > last_t_)) return out;
+  const double dt = t - last_t_;
+  for (Track& tr : out.tracks_) {
+    const Box before = tr.filter.box();
+    if (camera) {
+      const auto [dx, dy] = camera(tr, dt);
+      tr.filter.Shift(dx, dy);
+    }
+    tr.filter.Predict(dt);
+    const Box after = tr.filter.box();
+    const Box& d = tr.det.box;
+    const float sx = before.w() > 0 ? after.w() / before.w() : 1.f;
+    const float sy = before.h() > 0 ? after.h() / before.h() : 1.f;
+    const float cx = d.cx() + (after.cx() - before.cx());
+    const float cy = d.cy() + (after.cy() - before.cy());
+    const float hw = 0.5f * d.w() * sx, hh = 0.5f * d.h() * sy;
+    tr.det.box = Box{cx - hw, cy - hh, cx + hw, cy + hh};
+  }
+  out.last_t_ = t;
+  return out;
+}
+
 std::vector<Detection> ByteTracker::Update(const std::vector<Detection>& dets, double t,
                                            const CameraMotion& camera) {
   double dt = cfg_.default_dt;

@@ -64,6 +64,16 @@ class ByteTracker {
   std::vector<Detection> Update(const std::vector<Detection>& dets, double t,
                                 const CameraMotion& camera = nullptr);
 
+  // This tracker moved ahead to time `t` without a new frame, for control
+  // between detections: every Kalman state predicted from its last update
+  // (shifted by `camera` for the image motion over that time) and every
+  // track's newest detection box moved with it (its centre by the same
+  // displacement, its size by the same ratio), so a box seen on the last
+  // frame is where the track's velocity puts it now. Ids, states, hits and
+  // misses stay as they are; `*this` is not touched. A `t` not after the
+  // last Update's returns the tracker unchanged.
+  ByteTracker Predicted(double t, const CameraMotion& camera = nullptr) const;
+
   // Live tracks (tentative, tracked and lost), in creation order.
   const std::vector<Track>& tracks() const { return tracks_; }
   // The track with `id`, or nullptr when it is gone.

@@ -199,5 +199,42 @@ TEST(ByteTrackerTest, CameraMotionCompensationKeepsIdsWhileTurning) {
   EXPECT_EQ(raw_ids.back(), -1);  // without it, never even confirmed
 }
 
+// Between detections the tracks move ahead at their own velocity: the box
+// of the last detection shifts by v * dt, the tracker itself stays as it was.
+TEST(ByteTrackerTest, PredictedMovesBoxesAtTheTrackVelocityAndChangesNothing) {
+  ByteTracker bt;
+  double t = 0;
+  for (int i = 0; i < 60; ++i, t += kDt) bt.Update({D(100 + 3.0f * i, 200, 80, 60)}, t);
+  const double last_t = t - kDt;
+  ASSERT_EQ(bt.tracks().size(), 1u);
+  const Track before = bt.tracks()[0];
+  ASSERT_TRUE(before.updated());
+  ASSERT_NEAR(before.vx(), 90.0, 3.0);
+
+  const ByteTracker ahead = bt.Predicted(last_t + 0.5);
+  ASSERT_EQ(ahead.tracks().size(), 1u);
+  const Track& p = ahead.tracks()[0];
+  EXPECT_NEAR(p.det.box.cx() - before.det.box.cx(), before.vx() * 0.5, 1e-2);
+  EXPECT_NEAR(p.det.box.cy() - before.det.box.cy(), before.vy() * 0.5, 1e-2);
+  EXPECT_NEAR(p.box().cx() - before.box().cx(), before.vx() * 0.5, 1e-2);
+  // Same identity and bookkeeping: still seen on its last frame.
+  EXPECT_EQ(p.id, before.id);
+  EXPECT_EQ(p.hits, before.hits);
+  EXPECT_TRUE(p.updated());
+  EXPECT_EQ(p.state, TrackState::kTracked);
+  // The tracker it came from is untouched.
+  EXPECT_EQ(bt.tracks()[0].det.box.cx(), before.det.box.cx());
+  EXPECT_EQ(bt.tracks()[0].box().cx(), before.box().cx());
+  // Each prediction starts from the last update, not from the one before.
+  const ByteTracker again = bt.Predicted(last_t + 0.5);
+  EXPECT_EQ(again.tracks()[0].det.box.cx(), p.det.box.cx());
+  // Not after the last frame: nothing moves.
+  EXPECT_EQ(bt.Predicted(last_t).tracks()[0].det.box.cx(), before.det.box.cx());
+  // Camera motion shifts the prediction as it shifts an update's.
+  const ByteTracker shifted = bt.Predicted(
+      last_t + 0.5, [](const Track&, double dt) { return std::make_pair(-100 * dt, 0.0); });
+  EXPECT_NEAR(shifted.tracks()[0].det.box.cx() - p.det.box.cx(), -50, 1e-2);
+}
+
 }  // namespace
 }  // namespace doac
