@@ -1,7 +1,9 @@
 // Live flight: video in, commands out, at camera rate (`doac fly`). The
 // mission runs through the one mission loop (run/mission_loop.h) with a
 // LiveSource (run/live_source.h: newest frame only, telemetry stamped at
-// frame arrival) and the vehicle behind the FailsafeSupervisor (every fault
+// frame arrival, detector and pose pipelined on two threads or serial),
+// decisions between perceived frames on the tracker's predicted boxes
+// (MissionLoopOptions::predict), and the vehicle behind the FailsafeSupervisor (every fault
 // -> continue / hold / return / land, pilot takeover -> stop commanding) and
 // the command path (range estimate, SafetyLimiter). Take-off (--takeoff) is
 // a supervised phase (vehicle/takeoff.h) with the same limiter, supervisor

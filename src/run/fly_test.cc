@@ -105,6 +105,27 @@ TEST(Fly, PipelineFliesTheVideoAndLogsLatency) {
   EXPECT_GT(std::count(lat.begin(), lat.end(), '\n'), 10);
   const Json sum = Json::parse(ReadFile(o.out_dir + "/fly_summary.json"));
   EXPECT_EQ(sum["frames_processed"].get<int64_t>(), s.frames_processed);
+  // The defaults: pipelined perception, predictions between frames.
+  EXPECT_EQ(sum["perception"].get<std::string>(), "pipelined");
+  EXPECT_TRUE(sum["predict"].get<bool>());
+  EXPECT_EQ(sum["decisions"].get<int64_t>(), s.decisions);
+  EXPECT_GT(s.decisions, 0);
+  EXPECT_GT(s.decisions_per_s, 0);
+  EXPECT_GE(s.perception_age_p99_ms, s.perception_age_p50_ms);
+  EXPECT_GT(s.perception_age_p50_ms, 0);
+}
+
+TEST(Fly, SerialPerceptionWithoutPredictionDecidesOnPerceivedFramesOnly) {
+  Autopilot ap;
+  FlyOptions o = Options(&ap, "serial");
+  o.pipelined = false;
+  o.predict = false;
+  const FlySummary s = RunFly(o);
+  EXPECT_EQ(s.end_reason, "video_end");
+  EXPECT_EQ(s.perception, "serial");
+  EXPECT_EQ(s.predicted_decisions, 0);
+  EXPECT_LE(s.decisions, s.frames_processed);
+  EXPECT_GT(s.decisions, 10);
 }
 
 // A perceiver that takes longer than the watchdog allows.
