@@ -3,9 +3,9 @@
 # autopilot, MAVLink over loopback UDP) flown by `doac fly` on a 30 fps
 # 3840x2160 H.264 video, for each detector and each loop mode:
 #
-#   serial      --perception serial --no-predict   the live loop before issue 15
-#   pipelined   --perception pipelined --no-predict
-#   predicted   --perception pipelined             (the default)
+#   serial      --pipeline serial --no-predict   the live loop before issue 15
+#   pipelined   --pipeline split --no-predict
+#   predicted   --pipeline split             (the default)
 #
 # Detectors: yolo11n_random (real YOLO11n cost, random weights: detects
 # nothing, so the pose stage idles), yolo11n_boxes (the same network with one
@@ -56,9 +56,9 @@ detector_file() {
 
 mode_flags() {
   case $1 in
-    serial) echo "--perception serial --no-predict" ;;
-    pipelined) echo "--perception pipelined --no-predict" ;;
-    predicted) echo "--perception pipelined" ;;
+    serial) echo "--pipeline serial --no-predict" ;;
+    pipelined) echo "--pipeline split --no-predict" ;;
+    predicted) echo "--pipeline split" ;;
   esac
 }
 

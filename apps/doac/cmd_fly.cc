@@ -18,6 +18,7 @@
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/error.h"
+#include "perception/pipeline.h"
 #include "run/fly.h"
 #include "ui/mission_view.h"
 
@@ -39,7 +40,6 @@ struct Args {
   int threads = 0;
   bool quiet = false;
   std::string ui, gcs;  // the live view and the ground station (ui/mission_view.h)
-  std::string perception = "pipelined";
   bool no_predict = false;
 };
 
@@ -49,7 +49,7 @@ void Run(Args a) {
   a.fly.config = cfg;
   a.fly.perception.device = a.device;
   a.fly.perception.threads = a.threads;
-  a.fly.pipelined = a.perception == "pipelined";
+  a.fly.pipelined = PipelineFor(a.fly.perception).split_stages;
   a.fly.predict = !a.no_predict;
   a.fly.status_line = !a.quiet && ::isatty(STDERR_FILENO);
   a.fly.stop = &g_stop;
@@ -114,9 +114,9 @@ void Setup(CLI::App& app) {
       ->check(Within(0, 1e7));
   sub->add_option("--device", a->device, "cpu or cuda[:N]")->capture_default_str();
   sub->add_option("--threads", a->threads, "torch threads (0: default)")->check(Within(0, 1024));
-  sub->add_option("--perception", a->perception,
-                  "pipelined (detector and pose stages on two threads) or serial")
-      ->check(CLI::IsMember({"pipelined", "serial"}))
+  sub->add_option("--pipeline", a->fly.perception.pipeline,
+                  "split: detector and pose stages on two threads; serial: one thread")
+      ->check(CLI::IsMember({"split", "serial"}))
       ->capture_default_str();
   sub->add_flag("--no-predict", a->no_predict,
                 "hold the last command between perceived frames (default: decide on the "

@@ -41,7 +41,7 @@ struct FlyOptions {
   std::string out_dir = "fly_out";
   double control_hz = 30;
   // Perception: the detector and pose stages pipelined on two threads
-  // (--perception pipelined, the default) or one after the other on one
+  // (--pipeline split, the default) or one after the other on one
   // (serial). LiveSourceConfig::pipelined.
   bool pipelined = true;
   // Between perceived frames the controller decides on its tracker's boxes
@@ -73,7 +73,7 @@ struct FlySummary {
   int64_t frames_dropped = 0;            // skipped because perception was busy (+ source drops)
   int64_t frames_processed = 0;          // perceived and given to the controller
   int64_t frames_late = 0;               // arrived over a frame period behind their timestamps
-  std::string perception = "pipelined";  // "pipelined" or "serial"
+  std::string perception = "split";  // the pipeline: "split" or "serial"
   bool predict = true;
   int64_t decisions = 0;            // controller decisions: frames stepped on + predictions
   int64_t predicted_decisions = 0;  // of those, predictions between frames

@@ -106,7 +106,7 @@ TEST(Fly, PipelineFliesTheVideoAndLogsLatency) {
   const Json sum = Json::parse(ReadFile(o.out_dir + "/fly_summary.json"));
   EXPECT_EQ(sum["frames_processed"].get<int64_t>(), s.frames_processed);
   // The defaults: pipelined perception, predictions between frames.
-  EXPECT_EQ(sum["perception"].get<std::string>(), "pipelined");
+  EXPECT_EQ(sum["perception"].get<std::string>(), "split");
   EXPECT_TRUE(sum["predict"].get<bool>());
   EXPECT_EQ(sum["decisions"].get<int64_t>(), s.decisions);
   EXPECT_GT(s.decisions, 0);

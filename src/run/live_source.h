@@ -74,7 +74,7 @@ class LiveSource : public FrameSource {
   // Frames that reached the source more than a frame period behind the
   // schedule their timestamps give (a file decoded slower than it plays).
   int64_t frames_late() const { return frames_late_; }
-  const char* perception_mode() const { return cfg_.pipelined ? "pipelined" : "serial"; }
+  const char* perception_mode() const { return cfg_.pipelined ? "split" : "serial"; }
   // The perception error that ended the source, "" when none.
   std::string error() const;
 

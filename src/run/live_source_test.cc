@@ -165,7 +165,7 @@ TEST(LiveSourcePipeline, NewestFrameWhenTheDetectorIsFreeDropsCountedOrderKept) 
   Rig rig(true);
   Script& s = rig.s;
   LiveSource* src = rig.src.get();
-  EXPECT_STREQ(src->perception_mode(), "pipelined");
+  EXPECT_STREQ(src->perception_mode(), "split");
   s.Allow(1);
   s.WaitFor([&] { return s.detect_started.size() == 1; });  // frame 1 in the detector
   s.Allow(4);
