@@ -1,7 +1,8 @@
 // Native DINOv2 ViT-S/14 vs its TorchScript twin, same random weights, 224 px.
 //   vit_bench                      Google Benchmark, one variant after another
 //   vit_bench --interleaved [N]    N interleaved rounds, medians (the numbers
-//                                  quoted in notes/issue-6.md)
+//                                  quoted in notes/issue-6.md and, with
+//                                  native-int8, notes/issue-15-int8.md)
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -27,6 +28,11 @@ BENCHMARK_CAPTURE(BM_Vit, native_f32, VitBenchModel::kNative)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_Vit, native_bf16, VitBenchModel::kNativeBf16)
+    ->Arg(1)
+    ->Arg(4)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Vit, native_int8, VitBenchModel::kNativeInt8)
     ->Arg(1)
     ->Arg(4)
     ->Unit(benchmark::kMillisecond)

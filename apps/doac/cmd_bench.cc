@@ -104,6 +104,7 @@ void RunBench(const BenchArgs& a) {
               {"blas", cpu.blas},
               {"freeze", a.perception.freeze},
               {"optimize", a.perception.optimize},
+              {"pose_int8", a.perception.pose_int8},
               {"omp_wait_policy", omp ? omp : ""},
               {"tiled", a.perception.tiled},
               {"runs", a.runs},

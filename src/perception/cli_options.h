@@ -58,6 +58,9 @@ inline void AddPerceptionFlags(CLI::App* sub, PerceptionOptions* o, bool require
       ->check(Within(0, 1000));
   sub->add_flag("!--no-freeze", o->freeze, "do not torch::jit::freeze the models");
   sub->add_flag("--optimize", o->optimize, "also run torch::jit::optimize_for_inference");
+  sub->add_flag("--pose-int8", o->pose_int8,
+                "run the pose ViT's block linears in dynamic int8 (DINOv2 .pth checkpoints only; "
+                "see docs/pose-models.md)");
 }
 
 // libgomp reads OMP_WAIT_POLICY once, when the library loads, so setting it

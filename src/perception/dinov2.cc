@@ -1,7 +1,9 @@
 #include "perception/dinov2.h"
 
 #include <ATen/Parallel.h>
+#include <ATen/core/dispatch/Dispatcher.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
@@ -33,10 +35,40 @@ class CpuThreadsGuard {
   int prev_ = 0;
 };
 
-// [out, in] weight scaled per output row, transposed to a contiguous [in, out].
-torch::Tensor TransposeScaled(const torch::Tensor& w, const torch::Tensor& row_scale) {
-  torch::Tensor s = row_scale.defined() ? w * row_scale.unsqueeze(1) : w;
-  return s.t().contiguous();
+// The int8 weight of a float [out, in] matrix: symmetric per output channel.
+torch::Tensor QuantizeWeight(const torch::Tensor& w) {
+  torch::Tensor scales = (w.abs().amax(1) / 127.0).clamp_min(1e-12).to(torch::kDouble);
+  torch::Tensor zeros = torch::zeros({w.size(0)}, torch::kLong);
+  return at::quantize_per_channel(w, scales, zeros, /*axis=*/0, at::kQInt8);
+}
+
+// Prepacks for dynamic int8 on oneDNN. The quantized engine is process-wide
+// state, so it is set (and restored) under a lock; the packed weight keeps
+// its engine, so later calls do not depend on it.
+c10::intrusive_ptr<LinearPackedParamsBase> PackInt8(const torch::Tensor& w,
+                                                    const torch::Tensor& b) {
+  static std::mutex mu;
+  std::lock_guard<std::mutex> lock(mu);
+  auto& ctx = at::globalContext();
+  const auto& engines = ctx.supportedQEngines();
+  if (std::find(engines.begin(), engines.end(), at::QEngine::ONEDNN) == engines.end()) {
+    throw Error("int8: this libtorch has no oneDNN quantized engine");
+  }
+  static const auto prepack = c10::Dispatcher::singleton()
+                                  .findSchemaOrThrow("quantized::linear_prepack", "")
+                                  .typed<c10::intrusive_ptr<LinearPackedParamsBase>(
+                                      at::Tensor, c10::optional<at::Tensor>)>();
+  const at::QEngine prev = ctx.qEngine();
+  ctx.setQEngine(at::QEngine::ONEDNN);
+  c10::intrusive_ptr<LinearPackedParamsBase> packed;
+  try {
+    packed = prepack.call(QuantizeWeight(w), b);
+  } catch (...) {
+    ctx.setQEngine(prev);
+    throw;
+  }
+  ctx.setQEngine(prev);
+  return packed;
 }
 
 }  // namespace
@@ -62,14 +94,15 @@ torch::Tensor ResamplePosEmbed(const torch::Tensor& pos_embed, int h_px, int w_p
 }
 
 Dinov2::Dinov2(const VitWeights& w, Dinov2Options opts) : cfg_(w.config), opts_(opts) {
+  if (opts_.int8 && opts_.bf16) throw Error("DINOv2 options: int8 and bf16 exclude each other");
+  if (opts_.int8 && !opts_.device.is_cpu())
+    throw Error("DINOv2 options: int8 runs on the CPU only");
   ValidateVitWeights(w, "DINOv2 weights");
   if (opts_.cpu_threads < 0) opts_.cpu_threads = LoadedBlas().shares_omp_pool ? 0 : 1;
   torch::NoGradGuard no_grad;
   const auto dev = opts_.device;
-  const auto gemm_dtype = opts_.bf16 ? torch::kBFloat16 : torch::kFloat32;
   const int64_t d = cfg_.embed_dim;
   auto on = [&](const torch::Tensor& t) { return t.to(dev, torch::kFloat32).contiguous(); };
-  auto gemm = [&](const torch::Tensor& t) { return t.to(dev, gemm_dtype).contiguous(); };
   patch_wt_ = on(w.patch_w.reshape({d, -1}).t());
   patch_b_ = on(w.patch_b);
   cls_token_ = on(w.cls_token);
@@ -81,15 +114,11 @@ Dinov2::Dinov2(const VitWeights& w, Dinov2Options opts) : cfg_(w.config), opts_(
   for (const VitBlock& b : w.blocks) {
     Block k;
     k.n1_w = on(b.norm1_w), k.n1_b = on(b.norm1_b);
-    k.qkv_wt = gemm(TransposeScaled(b.qkv_w, q_scale));
-    k.qkv_b = on(b.qkv_b * q_scale);
-    k.proj_wt = gemm(TransposeScaled(b.proj_w, b.ls1));
-    k.proj_b = on(b.proj_b * b.ls1);
+    k.qkv = MakeLinear(b.qkv_w * q_scale.unsqueeze(1), b.qkv_b * q_scale);
+    k.proj = MakeLinear(b.proj_w * b.ls1.unsqueeze(1), b.proj_b * b.ls1);
     k.n2_w = on(b.norm2_w), k.n2_b = on(b.norm2_b);
-    k.fc1_wt = gemm(TransposeScaled(b.fc1_w, {}));
-    k.fc1_b = on(b.fc1_b);
-    k.fc2_wt = gemm(TransposeScaled(b.fc2_w, b.ls2));
-    k.fc2_b = on(b.fc2_b * b.ls2);
+    k.fc1 = MakeLinear(b.fc1_w, b.fc1_b);
+    k.fc2 = MakeLinear(b.fc2_w * b.ls2.unsqueeze(1), b.fc2_b * b.ls2);
     blocks_.push_back(std::move(k));
   }
   norm_w_ = on(w.norm_w), norm_b_ = on(w.norm_b);
@@ -105,9 +134,28 @@ Dinov2::Dinov2(const VitWeights& w, Dinov2Options opts) : cfg_(w.config), opts_(
   num_classes_ = w.num_classes();
 }
 
+Dinov2::Linear Dinov2::MakeLinear(const torch::Tensor& w, const torch::Tensor& b) const {
+  Linear l;
+  if (opts_.int8) {
+    l.q = PackInt8(w.to(torch::kFloat32).contiguous(), b.to(torch::kFloat32).contiguous());
+    return l;
+  }
+  const auto dtype = opts_.bf16 ? torch::kBFloat16 : torch::kFloat32;
+  l.wt = w.t().to(opts_.device, dtype).contiguous();
+  l.b = b.to(opts_.device, torch::kFloat32).contiguous();
+  return l;
+}
+
 torch::Tensor Dinov2::Mm(const torch::Tensor& a, const torch::Tensor& w) const {
   if (w.scalar_type() == torch::kFloat32) return torch::mm(a, w);
   return torch::mm(a.to(w.scalar_type()), w).to(torch::kFloat32);
+}
+
+torch::Tensor Dinov2::Apply(const Linear& l, const torch::Tensor& a) const {
+  if (l.q) return l.q->apply_dynamic(a.contiguous(), /*reduce_range=*/false);  // bias included
+  torch::Tensor y = Mm(a, l.wt);
+  y.add_(l.b);
+  return y;
 }
 
 torch::Tensor Dinov2::TokenBias(int h_px, int w_px) {
@@ -130,8 +178,7 @@ torch::Tensor Dinov2::RunBlock(const Block& b, torch::Tensor x, int n, int t, bo
   const int64_t d = cfg_.embed_dim, heads = cfg_.heads;
   const double eps = cfg_.ln_eps;
   torch::Tensor h = at::layer_norm(x, {d}, b.n1_w, b.n1_b, eps);
-  torch::Tensor qkv = Mm(h, b.qkv_wt);
-  qkv.add_(b.qkv_b);
+  torch::Tensor qkv = Apply(b.qkv, h);
   // Head-major copy: every (part, head, crop) slice below is a contiguous
   // [t, 64] matrix, which keeps the small GEMMs on the fast path.
   torch::Tensor hm = qkv.view({n, t, 3, heads, kHeadDim}).permute({2, 3, 0, 1, 4}).contiguous();
@@ -165,12 +212,11 @@ torch::Tensor Dinov2::RunBlock(const Block& b, torch::Tensor x, int n, int t, bo
     attn_out = o.view({n, d});
     x = x.view({n, t, d}).select(1, 0).contiguous();
   }
-  x.add_(Mm(attn_out, b.proj_wt)).add_(b.proj_b);
+  x.add_(Apply(b.proj, attn_out));
   h = at::layer_norm(x, {d}, b.n2_w, b.n2_b, eps);
-  torch::Tensor f = Mm(h, b.fc1_wt);
-  f.add_(b.fc1_b);
+  torch::Tensor f = Apply(b.fc1, h);
   at::gelu_(f);
-  x.add_(Mm(f, b.fc2_wt)).add_(b.fc2_b);
+  x.add_(Apply(b.fc2, f));
   return x;
 }
 

@@ -8,11 +8,14 @@
 //     the patch bias into the position embedding;
 //   - the position embedding is resampled once per input size and cached;
 //   - the last block computes only the CLS token's output;
-//   - a batch of crops runs as one pass (GEMMs over all tokens at once).
+//   - a batch of crops runs as one pass (GEMMs over all tokens at once);
+//   - optionally (Dinov2Options::int8) the block linears run as dynamic int8
+//     GEMMs on libtorch's oneDNN quantized engine.
 // Internal to src/perception and src/train (pulls in torch).
 #ifndef DOAC_PERCEPTION_DINOV2_H_
 #define DOAC_PERCEPTION_DINOV2_H_
 
+#include <ATen/native/quantized/PackedParams.h>
 #include <torch/script.h>
 
 #include <map>
@@ -31,6 +34,17 @@ struct Dinov2Options {
   // float32). On AVX512-BF16 CPUs about 2x less CPU per single crop (see
   // notes/issue-6.md); logits move by up to ~0.1 on random weights.
   bool bf16 = false;
+  // Run the four block linears (qkv, proj, fc1, fc2) as dynamic int8 GEMMs:
+  // weights quantised once per output channel (symmetric, |w|max / 127),
+  // activations per call per tensor (uint8, their min..max), int32
+  // accumulation, float32 out, on libtorch's oneDNN quantized engine (the
+  // only fast one in Debian's build, which has no FBGEMM). The patch
+  // embedding, attention, norms, softmax, GELU, residuals and the head stay
+  // float32. CPU only; exclusive with bf16 (the constructor refuses both).
+  // Prepared weights are read-only and oneDNN's primitive cache is per
+  // thread, so two threads may run one model at once. Agreement with float32
+  // is measured by `doac eval-pose --compare-int8` (docs/pose-models.md).
+  bool int8 = false;
   // ATen intra-op threads while a forward runs on the CPU (restored after);
   // 0 leaves the process setting alone; -1 (the default) picks by the BLAS
   // the process loaded (LoadedBlas in runtime.h). With the OpenMP OpenBLAS
@@ -44,7 +58,9 @@ struct Dinov2Options {
 class Dinov2 {
  public:
   // Validates the weights (doac::Error naming the bad key) and prepares the
-  // fused, transposed copies on the device.
+  // fused, transposed (or int8-packed) copies on the device. Throws
+  // doac::Error for int8 with bf16, int8 off the CPU, or a libtorch without
+  // the oneDNN quantized engine.
   explicit Dinov2(const VitWeights& w, Dinov2Options opts = {});
 
   // x: float32 [N, 3, H, W], normalised RGB. Returns the final-norm CLS token
@@ -60,9 +76,16 @@ class Dinov2 {
   int num_classes() const { return num_classes_; }
 
  private:
+  using Packed = c10::intrusive_ptr<LinearPackedParamsBase>;
+  // One linear of a block: float weights transposed [in, out] + bias, or
+  // (int8) the packed quantised weight with its bias.
+  struct Linear {
+    torch::Tensor wt, b;
+    Packed q;
+  };
   struct Block {
-    torch::Tensor n1_w, n1_b, qkv_wt, qkv_b, proj_wt, proj_b;
-    torch::Tensor n2_w, n2_b, fc1_wt, fc1_b, fc2_wt, fc2_b;
+    torch::Tensor n1_w, n1_b, n2_w, n2_b;
+    Linear qkv, proj, fc1, fc2;
   };
   struct Layer {
     bool is_norm = false;
@@ -77,6 +100,10 @@ class Dinov2 {
   // One block on tokens x [N*T, D], in place; `cls_only` returns [N, D].
   torch::Tensor RunBlock(const Block& b, torch::Tensor x, int n, int t, bool cls_only);
   torch::Tensor Mm(const torch::Tensor& a, const torch::Tensor& w) const;
+  // a [rows, in] -> a @ wt + b [rows, out].
+  torch::Tensor Apply(const Linear& l, const torch::Tensor& a) const;
+  // The linear with fused weight w [out, in] and bias b, as the options ask.
+  Linear MakeLinear(const torch::Tensor& w, const torch::Tensor& b) const;
 
   VitConfig cfg_;
   Dinov2Options opts_;

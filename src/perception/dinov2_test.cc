@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <thread>
 
 #include "core/error.h"
+#include "perception/perceiver.h"
 #include "perception/vit_script.h"
 
 namespace doac {
@@ -104,6 +106,66 @@ TEST(Dinov2Test, Bf16StaysCloseToFloat) {
   const double range = a.abs().max().item<double>();
   EXPECT_GT(MaxAbsDiff(a, b), 0);  // really ran in bf16
   EXPECT_LT(MaxAbsDiff(a, b), 0.05 * range);
+}
+
+// int8 logits stay close to float32 and pick the same class on nearly every
+// crop of a batch; they are not identical (the int8 path really ran).
+TEST(Dinov2Test, Int8StaysCloseToFloatAndAgreesOnTop1) {
+  VitWeights w = RandomVitWeights(VitSize::kSmall, 8, 21, /*depth=*/2);
+  Dinov2 f32(w);
+  Dinov2Options o;
+  o.int8 = true;
+  Dinov2 int8(w, o);
+  torch::Tensor x = Input(16, 224, 224, 22);
+  torch::Tensor a = f32.Logits(x), b = int8.Logits(x);
+  ASSERT_EQ(b.sizes(), a.sizes());
+  const double range = a.abs().max().item<double>();
+  EXPECT_GT(MaxAbsDiff(a, b), 1e-5);  // really ran in int8
+  EXPECT_LT(MaxAbsDiff(a, b), 0.05 * range);
+  const int64_t agree = a.argmax(1).eq(b.argmax(1)).sum().item<int64_t>();
+  EXPECT_GE(agree, 15);
+  // The crops do not all share one class (agreement would then be trivial).
+  EXPECT_GT(std::get<0>(at::_unique(a.argmax(1))).numel(), 1);
+  // Features too (the head stays float32).
+  const torch::Tensor fa = f32.Features(x), fb = int8.Features(x);
+  EXPECT_LT(MaxAbsDiff(fa, fb), 0.05 * fa.abs().max().item<double>());
+}
+
+TEST(Dinov2Test, Int8RefusesBf16AndNonCpuDevices) {
+  VitWeights w = RandomVitWeights(VitSize::kSmall, 8, 23, /*depth=*/1);
+  Dinov2Options o;
+  o.int8 = true;
+  o.bf16 = true;
+  EXPECT_THROW(Dinov2(w, o), Error);
+  o.bf16 = false;
+  o.device = torch::Device(torch::kCUDA, 0);
+  EXPECT_THROW(Dinov2(w, o), Error);
+}
+
+// The lead's pipeline runs the pose model on its own thread beside the
+// detector: two threads with one OpenMP thread each on one int8 model give
+// the serial answers.
+TEST(Dinov2Test, Int8RunsFromTwoThreadsAtOnce) {
+  VitWeights w = RandomVitWeights(VitSize::kSmall, 8, 24, /*depth=*/2);
+  Dinov2Options o;
+  o.int8 = true;
+  Dinov2 int8(w, o);
+  const std::vector<torch::Tensor> xs = {Input(2, 224, 224, 25), Input(1, 224, 224, 26)};
+  std::vector<torch::Tensor> want;
+  for (const auto& x : xs) want.push_back(int8.Logits(x));
+  std::vector<std::vector<torch::Tensor>> got(2);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 2; ++t) {
+    threads.emplace_back([&, t] {
+      SetThreadIntraOpThreads(1);
+      for (int k = 0; k < 4; ++k) got[t].push_back(int8.Logits(xs[t]));
+    });
+  }
+  for (auto& th : threads) th.join();
+  for (int t = 0; t < 2; ++t) {
+    ASSERT_EQ(got[t].size(), 4u);
+    for (const auto& g : got[t]) EXPECT_LT(MaxAbsDiff(g, want[t]), 1e-4);
+  }
 }
 
 TEST(Dinov2Test, HeadOnlyOnFeaturesEqualsLogits) {

@@ -90,6 +90,13 @@ std::unique_ptr<PoseBackend> LoadNativePoseBackend(
   Dinov2Options opts;
   opts.device = ParseDevice(rt.device);
   opts.bf16 = NativeBf16FromEnv();
+  opts.int8 = rt.pose_int8;
+  if (opts.int8 && opts.bf16) {
+    throw Error(pth_path + ": --pose-int8 and DOAC_NATIVE_BF16=1 exclude each other");
+  }
+  if (opts.int8 && !opts.device.is_cpu()) {
+    throw Error(pth_path + ": --pose-int8 runs on the CPU only (--device " + rt.device + ")");
+  }
   auto backend = std::make_unique<NativePoseBackend>(ck.weights, opts, std::move(info));
   torch::Tensor probe =
       torch::zeros({1, 3, backend->info().input_size, backend->info().input_size});

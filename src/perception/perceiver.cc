@@ -34,6 +34,7 @@ class TorchPerceiver : public Perceiver {
     rt.freeze = o.freeze;
     rt.optimize = o.optimize;
     rt.warmup = o.warmup;
+    rt.pose_int8 = o.pose_int8;
     ParseDevice(rt.device);  // a bad --device fails before any model loads
     ApplyThreads(rt.threads);
     DetectorOptions d;

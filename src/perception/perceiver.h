@@ -37,6 +37,8 @@ struct PerceptionOptions {
   bool freeze = true;     // torch::jit::freeze
   bool optimize = false;  // torch::jit::optimize_for_inference
   int warmup = 2;         // forward passes at load time
+  // Pose ViT block linears in dynamic int8 (.pth checkpoints only; docs/pose-models.md).
+  bool pose_int8 = false;
 };
 
 // Wall-clock milliseconds spent in each stage of one Process call.

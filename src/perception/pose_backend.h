@@ -56,7 +56,9 @@ std::unique_ptr<PoseBackend> LoadTorchScriptPoseBackend(const std::string& path,
 
 // A torch.save checkpoint (DINOv2 ViT-S/14 backbone + MLP head weights) run
 // natively. Implemented in native_pose.cc. class_names_override, when not
-// empty, replaces the class names stored in the checkpoint.
+// empty, replaces the class names stored in the checkpoint. rt.pose_int8
+// turns on Dinov2Options::int8 (refused with DOAC_NATIVE_BF16=1 or off the
+// CPU).
 std::unique_ptr<PoseBackend> LoadNativePoseBackend(
     const std::string& pth_path, const RuntimeOptions& rt,
     const std::vector<std::string>& class_names_override);
@@ -64,6 +66,8 @@ std::unique_ptr<PoseBackend> LoadNativePoseBackend(
 // TorchScript archives (a zip holding <name>/constants.pkl or
 // <name>/code/) go to LoadTorchScriptPoseBackend; any other existing file
 // (a .pth/.pt checkpoint from torch.save) goes to LoadNativePoseBackend.
+// rt.pose_int8 (Dinov2Options::int8) works only on the native path: with a
+// TorchScript file it is a doac::Error naming the file.
 std::unique_ptr<PoseBackend> LoadPoseBackend(const std::string& path, const RuntimeOptions& rt);
 
 }  // namespace doac

@@ -83,7 +83,13 @@ std::unique_ptr<PoseBackend> LoadTorchScriptPoseBackend(const std::string& path,
 
 std::unique_ptr<PoseBackend> LoadPoseBackend(const std::string& path, const RuntimeOptions& rt) {
   if (!Exists(path)) throw Error(path + ": cannot open pose model file");
-  if (IsTorchScriptFile(path)) return LoadTorchScriptPoseBackend(path, rt);
+  if (IsTorchScriptFile(path)) {
+    if (rt.pose_int8) {
+      throw Error(path +
+                  ": --pose-int8 needs the native DINOv2 .pth checkpoint, not a TorchScript file");
+    }
+    return LoadTorchScriptPoseBackend(path, rt);
+  }
   return LoadNativePoseBackend(path, rt, {});
 }
 

@@ -43,6 +43,9 @@ std::vector<VitLatency> MeasureVitLatency(const std::vector<int>& batches, int r
   o.bf16 = true;
   Dinov2 native_bf16(w, o);
   o.bf16 = false;
+  o.int8 = true;
+  Dinov2 native_int8(w, o);
+  o.int8 = false;
   o.cpu_threads = 0;
   Dinov2 native_aten(w, o);
   const int process_threads = at::get_num_threads();
@@ -55,6 +58,7 @@ std::vector<VitLatency> MeasureVitLatency(const std::vector<int>& batches, int r
   const std::vector<Variant> variants = {
       {"native", [&](const torch::Tensor& x) { native.Logits(x); }},
       {"native-bf16", [&](const torch::Tensor& x) { native_bf16.Logits(x); }},
+      {"native-int8", [&](const torch::Tensor& x) { native_int8.Logits(x); }},
       {"native-aten", [&](const torch::Tensor& x) { native_aten.Logits(x); }},
       {"torchscript", [&](const torch::Tensor& x) { script.forward({x}); }},
       {"torchscript-1t",
@@ -75,6 +79,7 @@ std::vector<VitLatency> MeasureVitLatency(const std::vector<int>& batches, int r
     r.logit_range = MaxAbs(ref);
     r.max_abs_diff = MaxAbs(native.Logits(inputs.back()) - ref);
     r.max_abs_diff_bf16 = MaxAbs(native_bf16.Logits(inputs.back()) - ref);
+    r.max_abs_diff_int8 = MaxAbs(native_int8.Logits(inputs.back()) - ref);
     out.push_back(r);
   }
   // Warm-up: TorchScript's profiling executor optimises after its first runs.
@@ -119,8 +124,9 @@ std::string FormatVitLatency(const std::vector<VitLatency>& results) {
       std::snprintf(buf, sizeof(buf), " %s %.1f/%.1f", t.variant.c_str(), t.wall_ms, t.cpu_ms);
       s += buf;
     }
-    std::snprintf(buf, sizeof(buf), "; max |diff| f32 %.1e, bf16 %.1e (|logit| <= %.1f)\n",
-                  r.max_abs_diff, r.max_abs_diff_bf16, r.logit_range);
+    std::snprintf(buf, sizeof(buf),
+                  "; max |diff| f32 %.1e, bf16 %.1e, int8 %.1e (|logit| <= %.1f)\n", r.max_abs_diff,
+                  r.max_abs_diff_bf16, r.max_abs_diff_int8, r.logit_range);
     s += buf;
   }
   return s;
@@ -139,6 +145,7 @@ VitBenchModel::VitBenchModel(Kind kind, int batch) : impl_(std::make_unique<Impl
   } else {
     Dinov2Options o;
     o.bf16 = kind == kNativeBf16;
+    o.int8 = kind == kNativeInt8;
     impl_->native = std::make_unique<Dinov2>(w, o);
   }
   impl_->x = torch::randn({batch, 3, 224, 224});

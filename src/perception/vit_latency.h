@@ -22,6 +22,7 @@ struct VitLatency {
   std::vector<VitTiming> timings;
   double max_abs_diff = 0;       // native float32 vs TorchScript logits
   double max_abs_diff_bf16 = 0;  // native bf16 vs TorchScript logits
+  double max_abs_diff_int8 = 0;  // native int8 vs TorchScript logits
   double logit_range = 0;        // max |logit| of the TorchScript output
 };
 
@@ -31,6 +32,7 @@ struct VitLatency {
 // once per batch size; medians over `rounds`. Variants:
 //   native        float32, ATen at 1 thread during the forward (the default)
 //   native-bf16   bf16 GEMMs
+//   native-int8   dynamic int8 block linears (Dinov2Options::int8)
 //   native-aten   float32, ATen left at the process's thread count
 //   torchscript   frozen TorchScript, the process's thread count
 //   torchscript-1t  the same with ATen at 1 thread
@@ -43,7 +45,7 @@ std::string FormatVitLatency(const std::vector<VitLatency>& results);
 // One variant on one fixed input, for per-iteration benchmarks (pimpl).
 class VitBenchModel {
  public:
-  enum Kind { kNative, kNativeBf16, kTorchScript };
+  enum Kind { kNative, kNativeBf16, kNativeInt8, kTorchScript };
   // The random ViT-S/14 + head of MeasureVitLatency, batch x 3 x 224 x 224.
   VitBenchModel(Kind kind, int batch);
   ~VitBenchModel();

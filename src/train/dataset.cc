@@ -26,6 +26,18 @@ bool IsImageFile(const fs::path& p) {
   return kExt.count(ext) > 0;
 }
 
+// Image files directly inside `dir` (no hidden ones), sorted.
+std::vector<std::string> ImagesIn(const fs::path& dir) {
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.is_regular_file() && e.path().filename().string()[0] != '.' && IsImageFile(e.path())) {
+      files.push_back(e.path().string());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
 std::string Trim(const std::string& s) {
   size_t b = 0, e = s.size();
   while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
@@ -80,14 +92,8 @@ PoseDataset LoadImageFolder(const fs::path& dir) {
       throw Error(cd.string() + ": class '" + label + "' already given by folder " + seen[label]);
     }
     seen[label] = cd.string();
-    std::vector<std::string> files;
-    for (const auto& e : fs::directory_iterator(cd)) {
-      if (e.is_regular_file() && e.path().filename().string()[0] != '.' && IsImageFile(e.path())) {
-        files.push_back(e.path().string());
-      }
-    }
+    const std::vector<std::string> files = ImagesIn(cd);
     if (files.empty()) throw Error(cd.string() + ": empty class (no images)");
-    std::sort(files.begin(), files.end());
     for (const auto& f : files) {
       CheckImage(f, cd.string());
       data.images.push_back({f, label});
@@ -229,6 +235,14 @@ PoseDataset LoadPoseDataset(const std::string& path) {
     return LoadCsv(p);
   }
   throw Error(path + ": no such dataset folder or CSV file");
+}
+
+std::vector<std::string> ListImages(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw Error(dir + ": no such image folder");
+  std::vector<std::string> files = ImagesIn(dir);
+  if (files.empty()) throw Error(dir + ": no images (.jpg .jpeg .png .bmp .tif .tiff .webp)");
+  return files;
 }
 
 void SplitDataset(const PoseDataset& all, double val_fraction, uint64_t seed, PoseDataset* train,

@@ -52,6 +52,11 @@ std::string NormalizeLabel(const std::string& name, const std::string& where);
 // a misspelt pose label.
 PoseDataset LoadPoseDataset(const std::string& path);
 
+// The image files (extensions as above) directly inside folder `dir`,
+// sorted. Throws doac::Error naming `dir` when it is not a folder or holds
+// no image.
+std::vector<std::string> ListImages(const std::string& dir);
+
 // The 8 poses plus every extra class found in `data`.
 ClassSet ClassSetFor(const PoseDataset& data);
 // A classifier's own class names (any order, any spelling ParsePose takes).

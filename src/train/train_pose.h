@@ -57,17 +57,48 @@ struct EvalPoseOptions {
   int threads = 0;
   int batch = 16;
   bool progress = true;
+  // Also run the model with Dinov2Options::int8 (a .pth checkpoint only) on
+  // the same crops and report how well it agrees with float32.
+  bool compare_int8 = false;
+  // Instead of `data` (only with compare_int8): a folder of unlabelled images
+  // (sorted, not recursive) from which `crops` boxes are cut at random
+  // (`seed`), spread evenly over the images.
+  std::string images;
+  int crops = 500;
+  uint64_t seed = 0;
+};
+
+// int8 vs float32 on the same crops (EvalPoseOptions::compare_int8). Top-1 is
+// the argmax over the model's own classes; the probability difference is the
+// largest |p_f32 - p_int8| over the classes of a crop (softmax over all the
+// model's outputs), then its max and mean over the crops. Times are medians
+// over the batches of (forward ms / crops in the batch), the two models run
+// alternately on every batch.
+struct Int8Agreement {
+  int crops = 0;
+  int agree = 0;         // crops with the same top-1 class
+  double agreement = 0;  // agree / crops
+  double max_prob_diff = 0, mean_prob_diff = 0;
+  double f32_ms_per_crop = 0, int8_ms_per_crop = 0;
+  int batch = 0;
+  double int8_accuracy = -1;  // with labelled data; -1 otherwise
 };
 
 struct EvalPoseSummary {
-  int images = 0;
+  int images = 0;  // labelled images, or the crops cut from `images`
   double accuracy = 0, macro_f1 = 0, lateral_precision = 0, lateral_recall = 0;
+  bool compared_int8 = false;
+  Int8Agreement int8;
   std::string markdown;  // the report page
 };
 
 // Classifies every image of `data` with the model's own preprocessing and
 // class names and writes the same report as training. Labels are matched to
-// the model's classes by name; a label the model lacks is an error.
+// the model's classes by name; a label the model lacks is an error. With
+// compare_int8 the page and report.json ("int8_agreement") gain the
+// Int8Agreement; with `images` instead of `data` there are no labels, and
+// the report (report.json, report.md; no confusion.png) is the agreement
+// alone (accuracy fields stay 0).
 EvalPoseSummary EvalPose(const EvalPoseOptions& opt);
 
 }  // namespace doac
