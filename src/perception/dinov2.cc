@@ -114,11 +114,13 @@ Dinov2::Dinov2(const VitWeights& w, Dinov2Options opts) : cfg_(w.config), opts_(
   for (const VitBlock& b : w.blocks) {
     Block k;
     k.n1_w = on(b.norm1_w), k.n1_b = on(b.norm1_b);
-    k.qkv = MakeLinear(b.qkv_w * q_scale.unsqueeze(1), b.qkv_b * q_scale);
-    k.proj = MakeLinear(b.proj_w * b.ls1.unsqueeze(1), b.proj_b * b.ls1);
+    // qkv stays float32 under int8: the attention pattern is where int8
+    // errors grow most (see Dinov2Options::int8).
+    k.qkv = MakeLinear(b.qkv_w * q_scale.unsqueeze(1), b.qkv_b * q_scale, /*int8=*/false);
+    k.proj = MakeLinear(b.proj_w * b.ls1.unsqueeze(1), b.proj_b * b.ls1, opts_.int8);
     k.n2_w = on(b.norm2_w), k.n2_b = on(b.norm2_b);
-    k.fc1 = MakeLinear(b.fc1_w, b.fc1_b);
-    k.fc2 = MakeLinear(b.fc2_w * b.ls2.unsqueeze(1), b.fc2_b * b.ls2);
+    k.fc1 = MakeLinear(b.fc1_w, b.fc1_b, opts_.int8);
+    k.fc2 = MakeLinear(b.fc2_w * b.ls2.unsqueeze(1), b.fc2_b * b.ls2, opts_.int8);
     blocks_.push_back(std::move(k));
   }
   norm_w_ = on(w.norm_w), norm_b_ = on(w.norm_b);
@@ -134,9 +136,9 @@ Dinov2::Dinov2(const VitWeights& w, Dinov2Options opts) : cfg_(w.config), opts_(
   num_classes_ = w.num_classes();
 }
 
-Dinov2::Linear Dinov2::MakeLinear(const torch::Tensor& w, const torch::Tensor& b) const {
+Dinov2::Linear Dinov2::MakeLinear(const torch::Tensor& w, const torch::Tensor& b, bool int8) const {
   Linear l;
-  if (opts_.int8) {
+  if (int8) {
     l.q = PackInt8(w.to(torch::kFloat32).contiguous(), b.to(torch::kFloat32).contiguous());
     return l;
   }
