@@ -45,8 +45,7 @@ torch::Tensor QuantizeWeight(const torch::Tensor& w) {
 // Prepacks for dynamic int8 on oneDNN. The quantized engine is process-wide
 // state, so it is set (and restored) under a lock; the packed weight keeps
 // its engine, so later calls do not depend on it.
-c10::intrusive_ptr<LinearPackedParamsBase> PackInt8(const torch::Tensor& w,
-                                                    const torch::Tensor& b) {
+c10::intrusive_ptr<LinearPackedParamsBase> PackInt8(const torch::Tensor& w) {
   static std::mutex mu;
   std::lock_guard<std::mutex> lock(mu);
   auto& ctx = at::globalContext();
@@ -62,7 +61,7 @@ c10::intrusive_ptr<LinearPackedParamsBase> PackInt8(const torch::Tensor& w,
   ctx.setQEngine(at::QEngine::ONEDNN);
   c10::intrusive_ptr<LinearPackedParamsBase> packed;
   try {
-    packed = prepack.call(QuantizeWeight(w), b);
+    packed = prepack.call(QuantizeWeight(w), c10::nullopt);
   } catch (...) {
     ctx.setQEngine(prev);
     throw;
@@ -114,10 +113,10 @@ Dinov2::Dinov2(const VitWeights& w, Dinov2Options opts) : cfg_(w.config), opts_(
   for (const VitBlock& b : w.blocks) {
     Block k;
     k.n1_w = on(b.norm1_w), k.n1_b = on(b.norm1_b);
-    // qkv stays float32 under int8: the attention pattern is where int8
-    // errors grow most (see Dinov2Options::int8).
+    // Under int8 only the MLP is quantised: int8 errors in qkv and proj
+    // move the attention pattern, which amplifies them (Dinov2Options::int8).
     k.qkv = MakeLinear(b.qkv_w * q_scale.unsqueeze(1), b.qkv_b * q_scale, /*int8=*/false);
-    k.proj = MakeLinear(b.proj_w * b.ls1.unsqueeze(1), b.proj_b * b.ls1, opts_.int8);
+    k.proj = MakeLinear(b.proj_w * b.ls1.unsqueeze(1), b.proj_b * b.ls1, /*int8=*/false);
     k.n2_w = on(b.norm2_w), k.n2_b = on(b.norm2_b);
     k.fc1 = MakeLinear(b.fc1_w, b.fc1_b, opts_.int8);
     k.fc2 = MakeLinear(b.fc2_w * b.ls2.unsqueeze(1), b.fc2_b * b.ls2, opts_.int8);
@@ -139,7 +138,8 @@ Dinov2::Dinov2(const VitWeights& w, Dinov2Options opts) : cfg_(w.config), opts_(
 Dinov2::Linear Dinov2::MakeLinear(const torch::Tensor& w, const torch::Tensor& b, bool int8) const {
   Linear l;
   if (int8) {
-    l.q = PackInt8(w.to(torch::kFloat32).contiguous(), b.to(torch::kFloat32).contiguous());
+    l.q = PackInt8(w.to(torch::kFloat32).contiguous());
+    l.b = b.to(torch::kFloat32).contiguous();  // added after the row scaling (Apply)
     return l;
   }
   const auto dtype = opts_.bf16 ? torch::kBFloat16 : torch::kFloat32;
@@ -154,7 +154,16 @@ torch::Tensor Dinov2::Mm(const torch::Tensor& a, const torch::Tensor& w) const {
 }
 
 torch::Tensor Dinov2::Apply(const Linear& l, const torch::Tensor& a) const {
-  if (l.q) return l.q->apply_dynamic(a.contiguous(), /*reduce_range=*/false);  // bias included
+  if (l.q) {
+    // Each row scaled to max |x| = 1 before the per-tensor activation
+    // quantisation and scaled back after: in effect one quantisation step
+    // per token, so a token with large activations does not coarsen the
+    // others. Exact in float, about half the int8 error on the random ViT.
+    torch::Tensor r = a.abs().amax(1, /*keepdim=*/true).clamp_min_(1e-12);
+    torch::Tensor y = l.q->apply_dynamic(a / r, /*reduce_range=*/false);
+    y.mul_(r).add_(l.b);
+    return y;
+  }
   torch::Tensor y = Mm(a, l.wt);
   y.add_(l.b);
   return y;

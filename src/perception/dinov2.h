@@ -9,7 +9,7 @@
 //   - the position embedding is resampled once per input size and cached;
 //   - the last block computes only the CLS token's output;
 //   - a batch of crops runs as one pass (GEMMs over all tokens at once);
-//   - optionally (Dinov2Options::int8) most block linears run as dynamic int8
+//   - optionally (Dinov2Options::int8) the block MLPs run as dynamic int8
 //     GEMMs on libtorch's oneDNN quantized engine.
 // Internal to src/perception and src/train (pulls in torch).
 #ifndef DOAC_PERCEPTION_DINOV2_H_
@@ -34,20 +34,21 @@ struct Dinov2Options {
   // float32). On AVX512-BF16 CPUs about 2x less CPU per single crop (see
   // notes/issue-6.md); logits move by up to ~0.1 on random weights.
   bool bf16 = false;
-  // Run three of the four block linears (proj, fc1, fc2: two thirds of the
-  // block FLOPs) as dynamic int8 GEMMs: weights quantised once per output
-  // channel (symmetric, |w|max / 127), activations per call per tensor
-  // (uint8 over their min..max), int32 accumulation, float32 out, on
-  // libtorch's oneDNN quantized engine (the only fast one in Debian's
-  // build, which has no FBGEMM; QNNPACK is 5-10x slower). qkv stays float32:
-  // quantising it too cost about 5 points of top-1 agreement with float32
-  // on the random ViT-S/14 (the attention pattern amplifies its errors; see
-  // notes/issue-15-int8.md). The patch embedding, attention, norms,
-  // softmax, GELU, residuals and the head stay float32 too. CPU only;
-  // exclusive with bf16 (the constructor refuses both). The packed weights
-  // are only read during a forward, so two threads may run one model at
-  // once (Dinov2Test.Int8RunsFromTwoThreadsAtOnce). `doac eval-pose
-  // --compare-int8` measures the agreement on your crops
+  // Run each block's MLP (fc1, fc2: two thirds of the block FLOPs) as
+  // dynamic int8 GEMMs: weights quantised once per output channel
+  // (symmetric, |w|max / 127); activations quantised on every call to uint8
+  // over their min..max after each row (token) is scaled to max |x| = 1, so
+  // in effect per token; int32 accumulation, float32 out, rows scaled back,
+  // bias added in float32. Runs on libtorch's oneDNN quantized engine (the
+  // only fast one in Debian's build, which has no FBGEMM; QNNPACK is 5-10x
+  // slower). qkv and proj stay float32: quantising them too cost 3-5 points
+  // of top-1 agreement with float32 on the random ViT-S/14, whose attention
+  // pattern amplifies their errors (notes/issue-15-int8.md). The patch
+  // embedding, attention, norms, softmax, GELU, residuals and the head stay
+  // float32 too. CPU only; exclusive with bf16 (the constructor refuses
+  // both). The packed weights are only read during a forward, so two
+  // threads may run one model at once (Dinov2Test.Int8RunsFromTwoThreadsAtOnce).
+  // `doac eval-pose --compare-int8` measures the agreement on your own crops
   // (docs/pose-models.md).
   bool int8 = false;
   // ATen intra-op threads while a forward runs on the CPU (restored after);
