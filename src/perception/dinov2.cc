@@ -158,9 +158,22 @@ torch::Tensor Dinov2::Apply(const Linear& l, const torch::Tensor& a) const {
     // Each row scaled to max |x| = 1 before the per-tensor activation
     // quantisation and scaled back after: in effect one quantisation step
     // per token, so a token with large activations does not coarsen the
-    // others. Exact in float, about half the int8 error on the random ViT.
+    // others (about half the int8 error on the random ViT). One extra row
+    // holding -1 and 1 pins the range the quantiser sees to [-1, 1]: the
+    // same scale and zero point on every call. oneDNN bakes the scale into
+    // the primitive that quantises the input, and caches one primitive per
+    // distinct scale (up to 1024 of them): without the pin, memory grew by
+    // megabytes per call and every call paid for a new primitive.
+    const int64_t rows = a.size(0);
     torch::Tensor r = a.abs().amax(1, /*keepdim=*/true).clamp_min_(1e-12);
-    torch::Tensor y = l.q->apply_dynamic(a / r, /*reduce_range=*/false);
+    torch::Tensor xn = torch::empty({rows + 1, a.size(1)}, a.options());
+    torch::Tensor head = xn.narrow(0, 0, rows);
+    at::div_out(head, a, r);
+    torch::Tensor pin = xn.select(0, rows);
+    pin.zero_();
+    pin.narrow(0, 0, 1).fill_(-1.0);
+    pin.narrow(0, 1, 1).fill_(1.0);
+    torch::Tensor y = l.q->apply_dynamic(xn, /*reduce_range=*/false).narrow(0, 0, rows);
     y.mul_(r).add_(l.b);
     return y;
   }
