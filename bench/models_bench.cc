@@ -127,14 +127,7 @@ void BM_Pose(benchmark::State& state, PoseKind kind) {
   const Assets& a = Get();
   PerceptionOptions o =
       Options(a.detector, kind == PoseKind::kTorchScript ? a.pose_pt : a.pose_pth);
-#ifdef DOAC_BENCH_HAS_INT8
   o.pose_int8 = kind == PoseKind::kNativeInt8;
-#else
-  if (kind == PoseKind::kNativeInt8) {
-    state.SkipWithError("this build has no int8 pose");
-    return;
-  }
-#endif
   std::unique_ptr<Perceiver> p = MakePerceiver(o);
   const cv::Mat& frame = a.frames.front();
   const std::vector<Box> boxes = {Box{1140, 720, 1860, 1200}};
@@ -152,11 +145,7 @@ PerceptionOptions StreamOptions(const std::string& pipeline, bool int8, int crop
   const Assets& a = Get();
   PerceptionOptions o = Options(a.detector_boxes[crops], a.pose_pth);
   o.pipeline = pipeline;
-#ifdef DOAC_BENCH_HAS_INT8
   o.pose_int8 = int8;
-#else
-  (void)int8;
-#endif
   return o;
 }
 

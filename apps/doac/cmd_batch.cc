@@ -111,21 +111,24 @@ void EmitSbatch(const CLI::App& sub, const BatchArgs& a) {
 // What decides the results; a run folder made with other values is refused.
 Json ResultOptions(const BatchArgs& a, const Json& config) {
   const PerceptionOptions& p = a.perception;
-  return {{"profile", a.profile},
-          {"config", config},
-          {"detector", Abs(p.detector_path)},
-          {"pose", p.pose_path.empty() ? "" : Abs(p.pose_path)},
-          {"every_n", a.every_n},
-          {"conf", p.conf_threshold},
-          {"iou", p.iou_threshold},
-          {"max_det", p.max_det},
-          {"classes", p.classes},
-          {"tiled", p.tiled},
-          {"tile_overlap", p.tile_overlap},
-          {"max_pose_crops", p.max_pose_crops},
-          {"imgsz", p.detector_imgsz},
-          {"names", p.detector_names},
-          {"images", !a.no_images}};
+  Json o = {{"profile", a.profile},
+            {"config", config},
+            {"detector", Abs(p.detector_path)},
+            {"pose", p.pose_path.empty() ? "" : Abs(p.pose_path)},
+            {"every_n", a.every_n},
+            {"conf", p.conf_threshold},
+            {"iou", p.iou_threshold},
+            {"max_det", p.max_det},
+            {"classes", p.classes},
+            {"tiled", p.tiled},
+            {"tile_overlap", p.tile_overlap},
+            {"max_pose_crops", p.max_pose_crops},
+            {"imgsz", p.detector_imgsz},
+            {"names", p.detector_names},
+            {"images", !a.no_images}};
+  // Only when set, so that run folders made before the flag existed resume.
+  if (p.pose_int8) o["pose_int8"] = true;
+  return o;
 }
 
 void RunBatchCommand(const CLI::App& sub, const BatchArgs& a) {

@@ -18,6 +18,7 @@
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/error.h"
+#include "perception/cli_options.h"
 #include "perception/pipeline.h"
 #include "run/fly.h"
 #include "ui/mission_view.h"
@@ -36,8 +37,6 @@ struct Args {
   FlyOptions fly;
   std::string config;
   std::vector<std::string> sets;
-  std::string device = "cpu";
-  int threads = 0;
   bool quiet = false;
   std::string ui, gcs;  // the live view and the ground station (ui/mission_view.h)
   bool no_predict = false;
@@ -47,8 +46,6 @@ void Run(Args a) {
   Json cfg = a.config.empty() ? Json::object() : LoadConfigFile(a.config);
   for (const auto& s : a.sets) ApplyOverride(&cfg, s);
   a.fly.config = cfg;
-  a.fly.perception.device = a.device;
-  a.fly.perception.threads = a.threads;
   a.fly.pipelined = PipelineFor(a.fly.perception).split_stages;
   a.fly.predict = !a.no_predict;
   a.fly.status_line = !a.quiet && ::isatty(STDERR_FILENO);
@@ -99,10 +96,7 @@ void Setup(CLI::App& app) {
                   "sim | mavlink:udp://HOST:PORT | mavlink:udp://:PORT | anafi:HOST[:PORT]")
       ->required();
   sub->add_option("--video", a->fly.video, "rtsp://..., camera index, or a video file")->required();
-  sub->add_option("--detector", a->fly.perception.detector_path,
-                  "YOLO TorchScript export (ultralytics format=torchscript)")
-      ->required();
-  sub->add_option("--pose", a->fly.perception.pose_path, "pose classifier (TorchScript or .pth)");
+  AddPerceptionFlags(sub, &a->fly.perception, /*require_detector=*/true);
   AddConfigFlags(sub, &a->config, &a->sets);
   sub->add_option("--profile", a->fly.profile, "mission profile: orbit or paper")
       ->capture_default_str();
@@ -112,12 +106,6 @@ void Setup(CLI::App& app) {
                   "arm, take control and climb to this altitude (m) first");
   sub->add_option("--max-seconds", a->fly.max_seconds, "stop after this long (0: no limit)")
       ->check(Within(0, 1e7));
-  sub->add_option("--device", a->device, "cpu or cuda[:N]")->capture_default_str();
-  sub->add_option("--threads", a->threads, "torch threads (0: default)")->check(Within(0, 1024));
-  sub->add_option("--pipeline", a->fly.perception.pipeline,
-                  "split: detector and pose stages on two threads; serial: one thread")
-      ->check(CLI::IsMember({"split", "serial"}))
-      ->capture_default_str();
   sub->add_flag("--no-predict", a->no_predict,
                 "hold the last command between perceived frames (default: decide on the "
                 "tracker's predicted boxes every tick)");

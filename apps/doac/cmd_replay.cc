@@ -10,6 +10,7 @@
 #include "core/config.h"
 #include "core/error.h"
 #include "eval/replay.h"
+#include "perception/cli_options.h"
 
 namespace doac::app {
 namespace {
@@ -20,12 +21,10 @@ struct ReplayArgs {
   std::string profile = "paper";
   std::string config;
   std::vector<std::string> sets;
-  std::string detector, pose, device = "cpu";
-  int threads = 0;
+  PerceptionOptions perception;  // for videos
   int jobs = 1;
   std::string shard;
   bool no_images = false;
-  bool tiled = false;
 };
 
 void Run(const ReplayArgs& a) {
@@ -34,11 +33,7 @@ void Run(const ReplayArgs& a) {
   o.profile = a.profile;
   o.config = a.config.empty() ? Json::object() : LoadConfigFile(a.config);
   for (const std::string& s : a.sets) ApplyOverride(&o.config, s);
-  o.perception.detector_path = a.detector;
-  o.perception.pose_path = a.pose;
-  o.perception.device = a.device;
-  o.perception.threads = a.threads;
-  o.perception.tiled = a.tiled;
+  o.perception = a.perception;
   o.jobs = a.jobs;
   if (!a.shard.empty()) ParseShard(a.shard, &o.shard_k, &o.shard_n);
   o.write_images = !a.no_images;
@@ -56,12 +51,8 @@ void Setup(CLI::App& app) {
   sub->add_option("--profile", a->profile, "mission profile: paper or orbit")
       ->capture_default_str();
   AddConfigFlags(sub, &a->config, &a->sets);
-  sub->add_option("--detector", a->detector, "detector (ultralytics TorchScript); for videos");
-  sub->add_option("--pose", a->pose, "pose classifier; for videos");
-  sub->add_option("--device", a->device, "cpu or cuda[:N]")->capture_default_str();
-  sub->add_option("--threads", a->threads, "torch threads per job (0 = default)")
-      ->check(Within(0, 1024));
-  sub->add_flag("--tiled", a->tiled, "tiled detection for small animals in big frames");
+  // The models, for videos (a trace needs none).
+  AddPerceptionFlags(sub, &a->perception, /*require_detector=*/false);
   sub->add_option("--jobs", a->jobs, "sources replayed in parallel")
       ->capture_default_str()
       ->check(Within(1, 1024));
