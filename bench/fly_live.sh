@@ -30,7 +30,7 @@ OUT=${1:-/tmp/doac_fly_live}
 MODELS=${MODELS:-$OUT/models}
 DUR=${DUR:-30}
 ROUNDS=${ROUNDS:-2}
-AERIAL=${AERIAL:-/work/shared/data/aerial}
+AERIAL=${AERIAL:-../shared/data/aerial}
 DETECTORS=${DETECTORS:-"yolo11n_random yolo11n_boxes red_blob"}
 MODES=${MODES:-"serial pipelined predicted"}
 mkdir -p "$OUT"

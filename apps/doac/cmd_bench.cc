@@ -91,6 +91,7 @@ void RunBench(const BenchArgs& a) {
     total.push_back(t.total_ms);
   }
   const char* omp = std::getenv("OMP_WAIT_POLICY");
+  const char* spin = std::getenv("GOMP_SPINCOUNT");
   const CpuRuntimeInfo cpu = CpuRuntime();
   Json out = {{"detector", a.perception.detector_path},
               {"pose", a.perception.pose_path},
@@ -106,6 +107,7 @@ void RunBench(const BenchArgs& a) {
               {"optimize", a.perception.optimize},
               {"pose_int8", a.perception.pose_int8},
               {"omp_wait_policy", omp ? omp : ""},
+              {"gomp_spincount", spin ? spin : ""},
               {"tiled", a.perception.tiled},
               {"runs", a.runs},
               {"load_ms", std::round(load_ms)},

@@ -1,6 +1,7 @@
 // doac: detect, orient, approach, capture. One binary, one subcommand per job.
 #include <algorithm>
 #include <cstdio>
+#include <iterator>
 #include <map>
 #include <new>
 #include <string>
@@ -9,6 +10,7 @@
 #include "apps/doac/command.h"
 #include "core/closest_name.h"
 #include "core/error.h"
+#include "perception/cli_options.h"
 
 namespace doac::app {
 namespace {
@@ -25,6 +27,13 @@ CommandRegistrar::CommandRegistrar(const std::string& name, CommandSetup setup) 
 }  // namespace doac::app
 
 int main(int argc, char** argv) {
+  // Commands that run models get libgomp's spin limit before it loads.
+  static const char* const kModelCommands[] = {"bench", "trace",     "replay",    "batch",
+                                               "fly",   "eval-pose", "train-pose"};
+  if (argc > 1 && std::any_of(std::begin(kModelCommands), std::end(kModelCommands),
+                              [&](const char* c) { return std::string(argv[1]) == c; })) {
+    doac::ReexecWithOmpSpinLimit(argv);
+  }
   CLI::App app{
       "doac: fly a camera drone so every wildlife photo it keeps is usable for\n"
       "individual re-identification (detect, orient, approach, capture)."};

@@ -68,14 +68,19 @@ inline void AddPerceptionFlags(CLI::App* sub, PerceptionOptions* o, bool require
                 "see docs/pose-models.md)");
 }
 
-// libgomp reads OMP_WAIT_POLICY once, when the library loads, so setting it
-// in main() is too late. Call this first thing in main(): when the variable
-// is unset it sets PASSIVE (idle OpenMP threads sleep instead of spinning
-// against OpenBLAS's threads on small machines; see docs/models.md) and
-// re-executes the program once. A user's own OMP_WAIT_POLICY always wins.
-inline void ReexecWithPassiveOmp(char** argv) {
-  if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
-  setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+// How long an idle OpenMP thread spins before it sleeps. libgomp reads
+// GOMP_SPINCOUNT (and OMP_WAIT_POLICY) once, when the library loads, so
+// setting it in main() is too late: ReexecWithOmpSpinLimit, called first
+// thing in main() by the commands that run models, sets GOMP_SPINCOUNT to
+// kOmpSpinCount and re-executes the program once when neither variable is
+// set (a user's own setting always wins). Measured (docs/models.md): on a
+// quiet 2-core machine as fast as libgomp's default spin (300000), and 2-3x
+// faster when another process wants the cores, where the default's spinning
+// threads wait on each other for whole time slices.
+constexpr const char* kOmpSpinCount = "10000";
+inline void ReexecWithOmpSpinLimit(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") != nullptr || std::getenv("GOMP_SPINCOUNT") != nullptr) return;
+  setenv("GOMP_SPINCOUNT", kOmpSpinCount, 1);
   execv("/proc/self/exe", argv);  // returns only on failure: carry on as we are
 }
 
