@@ -20,16 +20,12 @@ void CheckImgsz(int imgsz, const std::string& path) {
   if (imgsz < 32 || imgsz % 32 != 0) throw Error(path + ": fixture imgsz must be a multiple of 32");
 }
 
-}  // namespace
-
-void WriteFixedDetector(const std::string& path, const std::vector<FixtureBox>& boxes,
-                        const std::vector<std::string>& names, int imgsz) {
-  CheckImgsz(imgsz, path);
-  const int nc = static_cast<int>(names.size());
-  if (nc == 0) throw Error(path + ": a fixture detector needs at least one class name");
-  const int64_t a = YoloAnchorCount(imgsz);
-  if (static_cast<int64_t>(boxes.size()) > a) throw Error(path + ": more boxes than anchors");
-  torch::Tensor out = torch::zeros({1, 4 + nc, a});
+// A detector output [1, 4+nc, anchors] whose anchor i < boxes.size()
+// carries boxes[i] (score on its class) and every other anchor scores 0.
+torch::Tensor FixedBoxesOutput(const std::string& path, const std::vector<FixtureBox>& boxes,
+                               int nc, int64_t anchors) {
+  if (static_cast<int64_t>(boxes.size()) > anchors) throw Error(path + ": more boxes than anchors");
+  torch::Tensor out = torch::zeros({1, 4 + nc, anchors});
   auto acc = out.accessor<float, 3>();
   for (size_t i = 0; i < boxes.size(); ++i) {
     const FixtureBox& b = boxes[i];
@@ -40,6 +36,17 @@ void WriteFixedDetector(const std::string& path, const std::vector<FixtureBox>& 
     acc[0][3][i] = b.h;
     acc[0][4 + b.cls][i] = b.score;
   }
+  return out;
+}
+
+}  // namespace
+
+void WriteFixedDetector(const std::string& path, const std::vector<FixtureBox>& boxes,
+                        const std::vector<std::string>& names, int imgsz) {
+  CheckImgsz(imgsz, path);
+  const int nc = static_cast<int>(names.size());
+  if (nc == 0) throw Error(path + ": a fixture detector needs at least one class name");
+  const torch::Tensor out = FixedBoxesOutput(path, boxes, nc, YoloAnchorCount(imgsz));
   torch::jit::Module m("FixedDetector");
   m.register_buffer("out", out);
   m.define(R"JIT(
@@ -120,17 +127,7 @@ void WriteRandomYolo11WithBoxes(const std::string& path, char scale,
   const int nc = static_cast<int>(names.size());
   if (nc == 0) throw Error(path + ": a detector needs at least one class name");
   if (boxes.empty()) throw Error(path + ": give at least one box");
-  torch::Tensor fixed = torch::zeros({1, 4 + nc, static_cast<int64_t>(boxes.size())});
-  auto acc = fixed.accessor<float, 3>();
-  for (size_t i = 0; i < boxes.size(); ++i) {
-    const FixtureBox& b = boxes[i];
-    if (b.cls < 0 || b.cls >= nc) throw Error(path + ": fixture box class out of range");
-    acc[0][0][i] = b.cx;
-    acc[0][1][i] = b.cy;
-    acc[0][2][i] = b.w;
-    acc[0][3][i] = b.h;
-    acc[0][4 + b.cls][i] = b.score;
-  }
+  const torch::Tensor fixed = FixedBoxesOutput(path, boxes, nc, static_cast<int64_t>(boxes.size()));
   torch::jit::Module m("Yolo11WithBoxes");
   m.register_module("yolo", BuildYolo11Script(scale, nc, imgsz, seed));
   m.register_buffer("fixed", fixed);
