@@ -3,7 +3,7 @@
 //   BM_Detector/<path>      YOLO11n at 640 on a 3840x2160 frame (Perceiver::Detect):
 //                           frozen, or frozen + optimize_for_inference
 //   BM_Pose/<backend>       ViT-S/14 + head on one 224 px crop (Perceiver::ClassifyPoses):
-//                           native DINOv2 (.pth), TorchScript (.pt), native int8
+//                           native DINOv2 (.pth), TorchScript (.pt), native int8, bf16
 //   BM_Stream/<pipeline>/K  frames/s of detector + pose on 4K frames already in memory,
 //                           K crops a frame, serial or split (perception/pipeline.h)
 //   BM_TraceVideo/<pipeline> frames/s of the whole trace loop (batch/trace_video.h) on a
@@ -121,13 +121,14 @@ void BM_Detector(benchmark::State& state, bool optimize) {
 BENCHMARK_CAPTURE(BM_Detector, frozen, false)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_Detector, optimized, true)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-enum class PoseKind { kNative, kTorchScript, kNativeInt8 };
+enum class PoseKind { kNative, kTorchScript, kNativeInt8, kNativeBf16 };
 
 void BM_Pose(benchmark::State& state, PoseKind kind) {
   const Assets& a = Get();
   PerceptionOptions o =
       Options(a.detector, kind == PoseKind::kTorchScript ? a.pose_pt : a.pose_pth);
   o.pose_int8 = kind == PoseKind::kNativeInt8;
+  o.pose_bf16 = kind == PoseKind::kNativeBf16;
   std::unique_ptr<Perceiver> p = MakePerceiver(o);
   const cv::Mat& frame = a.frames.front();
   const std::vector<Box> boxes = {Box{1140, 720, 1860, 1200}};
@@ -138,6 +139,9 @@ BENCHMARK_CAPTURE(BM_Pose, torchscript, PoseKind::kTorchScript)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_Pose, native_int8, PoseKind::kNativeInt8)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Pose, native_bf16, PoseKind::kNativeBf16)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -128,6 +128,7 @@ Json ResultOptions(const BatchArgs& a, const Json& config) {
             {"images", !a.no_images}};
   // Only when set, so that run folders made before the flag existed resume.
   if (p.pose_int8) o["pose_int8"] = true;
+  if (p.pose_bf16) o["pose_bf16"] = true;
   return o;
 }
 

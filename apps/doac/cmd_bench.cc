@@ -106,6 +106,7 @@ void RunBench(const BenchArgs& a) {
               {"freeze", a.perception.freeze},
               {"optimize", a.perception.optimize},
               {"pose_int8", a.perception.pose_int8},
+              {"pose_bf16", a.perception.pose_bf16},
               {"omp_wait_policy", omp ? omp : ""},
               {"gomp_spincount", spin ? spin : ""},
               {"tiled", a.perception.tiled},

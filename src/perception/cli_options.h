@@ -66,6 +66,9 @@ inline void AddPerceptionFlags(CLI::App* sub, PerceptionOptions* o, bool require
   sub->add_flag("--pose-int8", o->pose_int8,
                 "run the pose ViT's block linears in dynamic int8 (DINOv2 .pth checkpoints only; "
                 "see docs/pose-models.md)");
+  sub->add_flag("--pose-bf16", o->pose_bf16,
+                "run the pose ViT's GEMMs in bfloat16 (DINOv2 .pth checkpoints only; fast on "
+                "CPUs with AVX512-BF16 or AMX; see docs/pose-models.md)");
 }
 
 // How long an idle OpenMP thread spins before it sleeps. libgomp reads

@@ -89,10 +89,11 @@ std::unique_ptr<PoseBackend> LoadNativePoseBackend(
   }
   Dinov2Options opts;
   opts.device = ParseDevice(rt.device);
-  opts.bf16 = NativeBf16FromEnv();
+  opts.bf16 = rt.pose_bf16 || NativeBf16FromEnv();
   opts.int8 = rt.pose_int8;
   if (opts.int8 && opts.bf16) {
-    throw Error(pth_path + ": --pose-int8 and DOAC_NATIVE_BF16=1 exclude each other");
+    throw Error(pth_path +
+                ": --pose-int8 and --pose-bf16 (or DOAC_NATIVE_BF16=1) exclude each other");
   }
   if (opts.int8 && !opts.device.is_cpu()) {
     throw Error(pth_path + ": --pose-int8 runs on the CPU only (--device " + rt.device + ")");

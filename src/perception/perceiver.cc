@@ -35,6 +35,7 @@ class TorchPerceiver : public Perceiver {
     rt.optimize = o.optimize;
     rt.warmup = o.warmup;
     rt.pose_int8 = o.pose_int8;
+    rt.pose_bf16 = o.pose_bf16;
     ParseDevice(rt.device);  // a bad --device fails before any model loads
     ApplyThreads(rt.threads);
     DetectorOptions d;

@@ -43,6 +43,9 @@ struct PerceptionOptions {
   int warmup = 2;         // forward passes at load time
   // Pose ViT block linears in dynamic int8 (.pth checkpoints only; docs/pose-models.md).
   bool pose_int8 = false;
+  // Pose ViT GEMMs in bfloat16 (.pth checkpoints only; fast on CPUs with
+  // AVX512-BF16/AMX; docs/pose-models.md). DOAC_NATIVE_BF16=1 does the same.
+  bool pose_bf16 = false;
 };
 
 // Wall-clock milliseconds spent in each stage of one Process call.

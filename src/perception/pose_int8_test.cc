@@ -87,6 +87,29 @@ TEST_F(PoseInt8Test, Bf16AndInt8ExcludeEachOther) {
                      {P("pose.pth"), "--pose-int8", "DOAC_NATIVE_BF16"});
   unsetenv("DOAC_NATIVE_BF16");
   EXPECT_NE(LoadPoseBackend(P("pose.pth"), Rt(true)), nullptr);
+  RuntimeOptions both = Rt(true);
+  both.pose_bf16 = true;
+  ExpectOneLineError([&] { LoadPoseBackend(P("pose.pth"), both); },
+                     {P("pose.pth"), "--pose-int8", "--pose-bf16"});
+}
+
+TEST_F(PoseInt8Test, Bf16FlagIsTheEnvironmentSwitchAndNeedsACheckpoint) {
+  WriteRandomVitCheckpoint(P("pose.pth"), /*seed=*/64, /*depth=*/1);
+  const torch::Tensor x = torch::randn({2, 3, 28, 28});
+  RuntimeOptions f32 = Rt(false);
+  RuntimeOptions bf16 = Rt(false);
+  bf16.pose_bf16 = true;
+  const torch::Tensor a = LoadPoseBackend(P("pose.pth"), f32)->Logits(x);
+  const torch::Tensor b = LoadPoseBackend(P("pose.pth"), bf16)->Logits(x);
+  setenv("DOAC_NATIVE_BF16", "1", 1);
+  const torch::Tensor c = LoadPoseBackend(P("pose.pth"), f32)->Logits(x);
+  unsetenv("DOAC_NATIVE_BF16");
+  EXPECT_TRUE(torch::equal(b, c)) << "the flag and the variable are one switch";
+  EXPECT_FALSE(torch::equal(a, b)) << "bf16 GEMMs round differently from float32";
+  EXPECT_LT((a - b).abs().max().item<float>(), 0.5f);
+  WriteRandomVitClassifier(P("pose.pt"), 0, 1, 28);
+  ExpectOneLineError([&] { LoadPoseBackend(P("pose.pt"), bf16); },
+                     {P("pose.pt"), "--pose-bf16", ".pth"});
 }
 
 }  // namespace

@@ -17,6 +17,7 @@ struct RuntimeOptions {
   bool freeze = true;          // torch::jit::freeze (folds weights into the graph)
   bool optimize = false;       // torch::jit::optimize_for_inference after freezing
   int warmup = 2;              // forward passes run once at load time
+  bool pose_bf16 = false;      // pose ViT GEMMs in bfloat16 (native .pth only)
   bool pose_int8 = false;      // pose ViT block linears in dynamic int8 (native .pth only)
 };
 

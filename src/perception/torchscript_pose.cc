@@ -84,9 +84,9 @@ std::unique_ptr<PoseBackend> LoadTorchScriptPoseBackend(const std::string& path,
 std::unique_ptr<PoseBackend> LoadPoseBackend(const std::string& path, const RuntimeOptions& rt) {
   if (!Exists(path)) throw Error(path + ": cannot open pose model file");
   if (IsTorchScriptFile(path)) {
-    if (rt.pose_int8) {
-      throw Error(path +
-                  ": --pose-int8 needs the native DINOv2 .pth checkpoint, not a TorchScript file");
+    if (rt.pose_int8 || rt.pose_bf16) {
+      throw Error(path + (rt.pose_int8 ? ": --pose-int8" : ": --pose-bf16") +
+                  " needs the native DINOv2 .pth checkpoint, not a TorchScript file");
     }
     return LoadTorchScriptPoseBackend(path, rt);
   }
