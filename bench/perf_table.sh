@@ -63,9 +63,11 @@ ROWS=(
   "ViT-S/14 pose, native .pth, 1 crop, ms|bench crop_pose --detector $M/yolo11n_random.torchscript --pose $M/vit_s14_pose_random.pth"
   "ViT-S/14 pose, TorchScript .pt, 1 crop, ms|bench crop_pose --detector $M/yolo11n_random.torchscript --pose $M/vit_s14_pose_random.pt"
   "ViT-S/14 pose, native int8, 1 crop, ms|bench crop_pose --detector $M/yolo11n_random.torchscript --pose $M/vit_s14_pose_random.pth --pose-int8"
+  "ViT-S/14 pose, native bf16, 1 crop, ms|bench crop_pose --detector $M/yolo11n_random.torchscript --pose $M/vit_s14_pose_random.pth --pose-bf16"
   "trace 4K clip, YOLO11n + ViT-S/14 (1 crop/frame), frames/s|trace --detector $M/yolo11n_boxes.torchscript --pose $M/vit_s14_pose_random.pth"
   "the same, --pipeline serial, frames/s|trace --detector $M/yolo11n_boxes.torchscript --pose $M/vit_s14_pose_random.pth --pipeline serial"
   "the same, --pose-int8, frames/s|trace --detector $M/yolo11n_boxes.torchscript --pose $M/vit_s14_pose_random.pth --pose-int8"
+  "the same, --pose-bf16, frames/s|trace --detector $M/yolo11n_boxes.torchscript --pose $M/vit_s14_pose_random.pth --pose-bf16"
 )
 
 declare -A NOW OLD
