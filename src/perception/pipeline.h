@@ -48,6 +48,10 @@ struct PipelineOptions {
   int stage_threads = 0;
   size_t capacity = 2;  // frames waiting before each stage and at the output
   int cores = 0;        // cores to share; 0 = CpuRuntime().cores
+  // Called on the detector thread each time the detector is done with a
+  // frame (returned or threw), before the frame moves on: lets a live source
+  // hand over its newest frame the moment the detector can start it.
+  std::function<void()> after_detect;
 };
 
 // The pipeline PerceptionOptions::pipeline names ("split" or "serial").
@@ -247,9 +251,16 @@ class PerceptionPipeline {
     while (in_.Pop(&it)) {
       try {
         it.dets = perceiver_->Detect(it.bgr, &it.times);
-        if (next == nullptr) perceiver_->AddPoses(it.bgr, &it.dets, &it.times);
       } catch (...) {
         it.error = What(std::current_exception());
+      }
+      if (opts_.after_detect) opts_.after_detect();
+      if (next == nullptr && it.error.empty()) {
+        try {
+          perceiver_->AddPoses(it.bgr, &it.dets, &it.times);
+        } catch (...) {
+          it.error = What(std::current_exception());
+        }
       }
       if (next != nullptr) {
         if (!next->Push(std::move(it))) break;

@@ -103,37 +103,6 @@ class LiveSource::Mailboxes {
   }
 };
 
-// The perceiver as the pipeline calls it: the same models, and a word to
-// the feed each time the detector is done with a frame (returned or threw),
-// so the next frame is picked at the moment the detector can start it.
-class LiveSource::Probe : public Perceiver {
- public:
-  Probe(Perceiver* inner, Mailboxes* box) : inner_(inner), box_(box) {}
-  std::vector<Detection> Process(const cv::Mat& bgr) override { return inner_->Process(bgr); }
-  std::vector<Detection> ProcessTimed(const cv::Mat& bgr, StageTimes* times) override {
-    return inner_->ProcessTimed(bgr, times);
-  }
-  std::vector<Detection> Detect(const cv::Mat& bgr, StageTimes* times) override {
-    struct Free {
-      Mailboxes* box;
-      ~Free() { box->DetectorFree(); }
-    } free{box_};
-    return inner_->Detect(bgr, times);
-  }
-  void AddPoses(const cv::Mat& bgr, std::vector<Detection>* dets, StageTimes* times) override {
-    inner_->AddPoses(bgr, dets, times);
-  }
-  std::vector<PoseProbs> ClassifyPoses(const cv::Mat& bgr, const std::vector<Box>& b) override {
-    return inner_->ClassifyPoses(bgr, b);
-  }
-  const std::vector<std::string>& DetClasses() const override { return inner_->DetClasses(); }
-  bool HasPose() const override { return inner_->HasPose(); }
-
- private:
-  Perceiver* inner_;
-  Mailboxes* box_;
-};
-
 LiveSource::LiveSource(std::unique_ptr<VideoSource> video, std::unique_ptr<Perceiver> perceiver,
                        std::function<Telemetry()> telemetry, const LiveSourceConfig& cfg)
     : video_(std::move(video)),
@@ -142,13 +111,16 @@ LiveSource::LiveSource(std::unique_ptr<VideoSource> video, std::unique_ptr<Perce
       cfg_(cfg),
       box_(std::make_unique<Mailboxes>()) {
   last_frame_s_ = MonotonicSeconds();  // grace at start: the first frame is on its way
-  probe_ = std::make_unique<Probe>(perceiver_.get(), box_.get());
   PipelineOptions po;
   po.split_stages = cfg_.pipelined;
   po.cores = cfg_.cores;
   po.capacity = 2;
   box_->stages = cfg_.pipelined ? 2 : 1;
-  box_->pipe = std::make_unique<PerceptionPipeline<Meta>>(probe_.get(), po);
+  // A word to the feed each time the detector is done with a frame, so the
+  // next frame is picked at the moment the detector can start it.
+  Mailboxes* box = box_.get();
+  po.after_detect = [box] { box->DetectorFree(); };
+  box_->pipe = std::make_unique<PerceptionPipeline<Meta>>(perceiver_.get(), po);
   capture_ = std::thread([this] { CaptureLoop(); });
   feed_ = std::thread([this] { FeedLoop(); });
   collect_ = std::thread([this] { CollectLoop(); });

@@ -81,14 +81,12 @@ class LiveSource : public FrameSource {
  private:
   class Mailboxes;
   struct Meta;
-  class Probe;
   void CaptureLoop();
   void FeedLoop();
   void CollectLoop();
 
   std::unique_ptr<VideoSource> video_;
   std::unique_ptr<Perceiver> perceiver_;
-  std::unique_ptr<Perceiver> probe_;  // perceiver_ as the pipeline sees it
   std::function<Telemetry()> telemetry_;
   LiveSourceConfig cfg_;
   std::unique_ptr<Mailboxes> box_;
