@@ -60,6 +60,25 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // A mistyped flag: name it and the closest flag of its command.
+    if (dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr && !app.get_subcommands().empty()) {
+      const CLI::App* sub = app.get_subcommands().front();
+      std::vector<std::string> flags;
+      for (const CLI::Option* o : sub->get_options()) {
+        for (const std::string& n : o->get_lnames()) flags.push_back("--" + n);
+      }
+      for (int i = 2; i < argc; ++i) {
+        std::string word = argv[i];
+        if (word.rfind("--", 0) != 0) continue;
+        word = word.substr(0, word.find('='));
+        if (std::find(flags.begin(), flags.end(), word) != flags.end()) continue;
+        const std::string best = doac::ClosestName(word, flags);
+        std::fprintf(stderr, "doac: error: %s: no such flag of doac %s%s\n", word.c_str(),
+                     sub->get_name().c_str(),
+                     best.empty() ? "" : (" (did you mean " + best + "?)").c_str());
+        return 2;
+      }
+    }
     // One line naming the flag, as every other error.
     std::string msg = e.what();
     msg = msg.substr(0, msg.find('\n'));

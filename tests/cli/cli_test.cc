@@ -44,6 +44,14 @@ TEST(CliTest, UnknownCommandNamesTheClosestWithOrWithoutHelp) {
   EXPECT_EQ(RunDoac("mavlink-selftest --help").status, 0);
 }
 
+TEST(CliTest, MistypedFlagNamesTheClosestFlagOfItsCommand) {
+  ExpectAllRefused({{"trace x.mp4 --detector d.pt --pipline split -o t.jsonl",
+                     "--pipline: no such flag of doac trace (did you mean --pipeline?)"},
+                    {"replay x.mp4 --out r --no-imgs",
+                     "--no-imgs: no such flag of doac replay (did you mean "
+                     "--no-images?)"}});
+}
+
 TEST(CliTest, OutOfRangeFlagsAreRefusedNamingTheFlag) {
   const std::string bench = "bench --detector /nonexistent.torchscript ";
   const std::vector<std::pair<std::string, std::string>> cases = {
