@@ -296,8 +296,18 @@ wait_job "$JOB2"
 for d in "${!BEFORE[@]}"; do
   [ "$(md5sum <"$d")" = "${BEFORE[$d]}" ] || fail "$d was redone"
   name=$(basename "$(dirname "$d")")
-  cat "$RUN"/slurm-logs/"${JOB2}"_*.out | grep -q "batch: $name: done before; skipped" ||
-    fail "$name: the resubmission did not skip it"
+  # The controller may call a task ended a moment before its output file has
+  # every line: give the log a few seconds to catch up.
+  skipped=""
+  for _ in $(seq 50); do
+    if cat "$RUN"/slurm-logs/"${JOB2}"_*.out 2>/dev/null |
+      grep -q "batch: $name: done before; skipped"; then
+      skipped=yes
+      break
+    fi
+    sleep 0.2
+  done
+  [ -n "$skipped" ] || fail "$name: the resubmission did not skip it"
 done
 
 "$DOAC" summarize "$RUN" --csv "$WORK/batch.csv" >"$WORK/summary2.txt"
