@@ -303,6 +303,64 @@ Schema Build() {
   key(Num("mission.guard.backoff_mps", 1.0, In(0, 30), kMps, "back_off: reverse at this speed..."));
   key(Num("mission.guard.backoff_s", 3.0, In(0, 3600), kS, "...for this long, then hold"));
 
+  sec("mission.herd",
+      "Herd survey (orbit, with GPS telemetry): the roster, opportunistic capture, the "
+      "planner of viewpoints and the disturbance back-off (docs/mission.md).");
+  key(Bool("mission.herd.enabled", true,
+           "plan the whole herd; false: one animal at a time, largest first"));
+  key(Num("mission.herd.capture_range_m", 18.5, Above(0, 1000), kM,
+          "slant distance from a viewpoint to its animal"));
+  key(Num("mission.herd.view_depression_deg", 30, Above(0, 90), kDeg,
+          "camera depression at a viewpoint (sets its height)"));
+  key(Num("mission.herd.transit_alt_m", 20, Above(0, 10000), kM,
+          "height between viewpoints (above every FID with altitude_weight)"));
+  key(Num("mission.herd.descend_radius_m", 10, In(0, 1000), kM,
+          "leave the transit height this far from the viewpoint"));
+  key(Num("mission.herd.arrive_radius_m", 2.5, In(0, 1000), kM, "at the viewpoint within this"));
+  key(Num("mission.herd.transit_speed_mps", 3.0, Above(0, 30), kMps, "speed far from animals"));
+  key(Num("mission.herd.near_speed_mps", 1.0, Above(0, 30), kMps,
+          "speed within 1.5 x an animal's flight-initiation distance"));
+  key(Num("mission.herd.vertical_speed_mps", 1.5, Above(0, 20), kMps, "climb and descent"));
+  key(Num("mission.herd.settle_s", 4, In(0, 3600), kS, "added to every plan's flight time"));
+  key(Num("mission.herd.dwell_s", 12, In(0, 3600), kS,
+          "wait this long at a viewpoint for its flank, then plan again"));
+  key(Num("mission.herd.replan_s", 3, In(0, 3600), kS, "re-score the plan this often"));
+  key(Num("mission.herd.switch_gain", 1.3, In(1, 100), "",
+          "a new plan must score this many times the current one"));
+  key(Num("mission.herd.altitude_weight", 1.5, In(0, 100), "",
+          "height above an animal counts this much in the disturbance distance"));
+  key(Num("mission.herd.fid_margin", 1.0, In(0, 100), "",
+          "plans use species.<name>.flight_initiation_m times this"));
+  key(Num("mission.herd.min_fid_share", 0.8, In(0, 10), "",
+          "no viewpoint closer than this share of any animal's FID; inside it the drone is "
+          "pushed up and away"));
+  key(Num("mission.herd.risk_weight_s", 60, In(0, 1e6), kS,
+          "seconds of plan cost per unit of disturbance risk"));
+  key(Num("mission.herd.flank_tolerance_deg", 22.5, In(0, 180), kDeg,
+          "another animal's needed flank counts toward a viewpoint's gain within this"));
+  key(Num("mission.herd.heading_age_s", 20, Above(0, 86400), kS,
+          "a heading seen this long ago counts e^-1 in the gain"));
+  key(Num("mission.herd.position_age_s", 45, Above(0, 86400), kS,
+          "positions older than this are not planned on"));
+  key(Num("mission.herd.fov_deg", 24, In(0, 360), kDeg,
+          "viewing cone in which a viewpoint sees other animals"));
+  key(Num("mission.herd.max_overlap_frac", 0.15, In(0, 1), "",
+          "opportunistic capture: at most this share of the box covered by another"));
+
+  sec("mission.roster", "Herd roster (orbit): one entry per individual, across track losses.");
+  key(Num("mission.roster.assoc_radius_m", 4.0, In(0, 1000), kM,
+          "a new track this close to an out-of-sight individual's last position joins it..."));
+  key(Num("mission.roster.assoc_speed_mps", 1.0, In(0, 100), kMps,
+          "...plus this much per second it was out of sight"));
+  key(Num("mission.roster.max_assoc_gap_s", 60, In(0, 86400), kS,
+          "individuals out of sight longer are not re-associated by position"));
+  key(Num("mission.roster.size_tolerance", 0.5, In(0, 10), "",
+          "apparent heights of a re-found track may differ by this share"));
+  key(Num("mission.roster.cooldown_s", 90, In(0, 86400), kS,
+          "an individual involved in a disturbance is left alone this long"));
+  key(Num("mission.roster.position_smoothing", 0.3, Above(0, 1), "",
+          "weight of each new ground fix in an individual's position"));
+
   sec("mission.track",
       "Baseline track (herd tracking); it also uses mission.orbit.standoff_m "
       "and the orbit speed limits.");
@@ -334,6 +392,9 @@ Schema Build() {
   key(List("species.*.class_names", ConfigType::kStringList, nullptr, {},
            "detector class names that mean this species (a class name containing one matches, "
            "case-insensitive)"));
+  key(NumNoDefault("species.*.flight_initiation_m", ConfigType::kNumber, In(0, 1000), kM,
+                   "the herd planner keeps the drone's disturbance distance outside this (zebra "
+                   "25, giraffe 30, wild_dog 35, elephant 40)"));
   key(List("species.*.flanks", ConfigType::kStringList, nullptr, PoseNames(),
            "capture goals per individual: one burst per flank ([] = one picture of any surface)"));
   const Json lateral = Json::array({"left", "right"});

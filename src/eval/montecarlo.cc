@@ -53,6 +53,14 @@ const std::vector<Column>& Columns() {
       {"geofence_viol",
        [](const SimAggregate& a) { return std::to_string(a.geofence_violations); }},
       {"flown_m/ep", [](const SimAggregate& a) { return Num(a.mean_distance_flown_m, 0); }},
+      {"both_flanks/flight",
+       [](const SimAggregate& a) { return Num(a.both_flanks_per_flight, 2); }},
+      {"coverage", [](const SimAggregate& a) { return Num(a.herd_coverage, 3); }},
+      {"half_herd_s", [](const SimAggregate& a) { return Num(a.time_to_half_herd_s, 0); }},
+      {"whole_herd_s", [](const SimAggregate& a) { return Num(a.time_to_whole_herd_s, 0); }},
+      {"flights/flight",
+       [](const SimAggregate& a) { return Num(a.flight_responses_per_flight, 2); }},
+      {"backoffs", [](const SimAggregate& a) { return std::to_string(a.backoffs); }},
       {"both_flanks/min",
        [](const SimAggregate& a) { return Num(a.both_flanks_usable_per_min, 3); }},
       {"left/right",
@@ -75,8 +83,8 @@ SimAggregate Aggregate(const std::vector<SimEpisodeMetrics>& eps) {
   a.policy = eps.front().policy;
   a.episodes = static_cast<int>(eps.size());
   a.min_distance_m = 1e9;
-  std::vector<double> firsts, errors;
-  double flown = 0, mind = 0;
+  std::vector<double> firsts, errors, halves, wholes;
+  double flown = 0, mind = 0, coverage = 0;
   for (const SimEpisodeMetrics& e : eps) {
     a.sim_seconds += e.sim_seconds;
     a.cpu_seconds += e.cpu_seconds;
@@ -94,7 +102,19 @@ SimAggregate Aggregate(const std::vector<SimEpisodeMetrics>& eps) {
     a.usable_right += e.usable_right;
     a.both_flanks_usable += e.both_flanks_usable;
     errors.insert(errors.end(), e.position_errors_m.begin(), e.position_errors_m.end());
+    if (e.herd_size > 0) coverage += static_cast<double>(e.both_flanks_usable) / e.herd_size;
+    if (e.time_to_half_herd_s >= 0) halves.push_back(e.time_to_half_herd_s);
+    if (e.time_to_whole_herd_s >= 0) wholes.push_back(e.time_to_whole_herd_s);
+    a.backoffs += e.backoffs;
   }
+  const double n_eps = static_cast<double>(eps.size());
+  a.both_flanks_per_flight = a.both_flanks_usable / n_eps;
+  a.herd_coverage = coverage / n_eps;
+  a.flight_responses_per_flight = a.flight_responses / n_eps;
+  a.episodes_half_herd = static_cast<int>(halves.size());
+  a.episodes_whole_herd = static_cast<int>(wholes.size());
+  a.time_to_half_herd_s = Quantile(halves, 0.5);
+  a.time_to_whole_herd_s = Quantile(wholes, 0.5);
   a.positions = static_cast<int>(errors.size());
   a.position_error_median_m = Quantile(errors, 0.5);
   a.position_error_p90_m = Quantile(errors, 0.9);
@@ -174,6 +194,14 @@ Json AggregateJson(const SimAggregate& a) {
   j["both_flanks_usable"] = a.both_flanks_usable;
   j["usable_left"] = a.usable_left;
   j["usable_right"] = a.usable_right;
+  j["both_flanks_per_flight"] = a.both_flanks_per_flight;
+  j["herd_coverage"] = a.herd_coverage;
+  j["time_to_half_herd_s"] = opt(a.time_to_half_herd_s);
+  j["time_to_whole_herd_s"] = opt(a.time_to_whole_herd_s);
+  j["episodes_half_herd"] = a.episodes_half_herd;
+  j["episodes_whole_herd"] = a.episodes_whole_herd;
+  j["flight_responses_per_flight"] = a.flight_responses_per_flight;
+  j["backoffs"] = a.backoffs;
   j["positions"] = a.positions;
   j["position_error_median_m"] = opt(a.position_error_median_m);
   j["position_error_p90_m"] = opt(a.position_error_p90_m);

@@ -38,6 +38,16 @@ struct SimAggregate {
   double both_flanks_usable_per_min = 0;
   int positions = 0;
   double position_error_median_m = -1, position_error_p90_m = -1;
+  // Herd coverage: individuals with both flanks usable per flight, that
+  // over the herd size (mean of episodes), the median times until half and
+  // all of the herd were covered (over the episodes that got there; -1:
+  // none did) and how many did, flight responses per flight, back-offs.
+  double both_flanks_per_flight = 0;
+  double herd_coverage = 0;
+  double time_to_half_herd_s = -1, time_to_whole_herd_s = -1;
+  int episodes_half_herd = 0, episodes_whole_herd = 0;
+  double flight_responses_per_flight = 0;
+  int backoffs = 0;
   double speedup() const { return cpu_seconds > 0 ? sim_seconds / cpu_seconds : 0; }
 };
 

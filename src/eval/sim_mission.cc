@@ -112,6 +112,10 @@ SimEpisodeResult FlySimEpisode(const SimEpisodeSpec& spec, SimPlant* plant,
   m.usable_right = t.usable_right;
   m.both_flanks_usable = t.both_flanks_usable;
   m.position_errors_m = t.position_errors_m;
+  m.herd_size = static_cast<int>(plant->world().animals().size());
+  m.time_to_half_herd_s = t.time_to_half_herd_s;
+  m.time_to_whole_herd_s = t.time_to_whole_herd_s;
+  m.backoffs = t.backoffs;
   m.flight_responses = plant->world().flight_responses();
   m.distance_flown_m = plant->world().drone().distance_flown_m;
   m.safety_frames = mr.limited_ticks;

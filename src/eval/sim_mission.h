@@ -65,6 +65,10 @@ struct SimEpisodeMetrics {
   // flank / both, and the animal-position error of every capture (m).
   int usable_left = 0, usable_right = 0, both_flanks_usable = 0;
   std::vector<double> position_errors_m;
+  // Herd coverage (run/truth_observer.h TruthTally).
+  int herd_size = 0;
+  double time_to_half_herd_s = -1, time_to_whole_herd_s = -1;
+  int backoffs = 0;
 };
 
 struct SimEpisodeResult {

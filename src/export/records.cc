@@ -101,6 +101,10 @@ ExportCapture ReadRecord(const fs::path& path) {
   r.cls_name = Str(j, "cls_name", where);
   r.track_id =
       j.contains("track_id") && j["track_id"].is_number_integer() ? j["track_id"].get<int>() : -1;
+  r.individual_id = j.contains("individual_id") && j["individual_id"].is_number_integer()
+                        ? j["individual_id"].get<int>()
+                        : -1;
+  if (j.contains("target") && j["target"].is_boolean()) r.target = j["target"].get<bool>();
   r.pose = PoseField(j, "pose", where);
   if (j.contains("probabilities") && j["probabilities"].is_object()) {
     PoseProbs p{};

@@ -310,6 +310,8 @@ Json CaptureWriter::RecordJson(const CaptureRecord& r, const CaptureFiles& files
   j["cls"] = r.cls;
   j["cls_name"] = r.cls_name;
   j["track_id"] = r.track_id;
+  j["individual_id"] = r.individual_id >= 0 ? Json(r.individual_id) : Json();
+  j["target"] = r.target ? Json(*r.target) : Json();
   j["pose"] = r.pose ? Json(PoseName(*r.pose)) : Json();
   if (r.probs) {
     Json p = Json::object();
@@ -336,7 +338,9 @@ Json CaptureWriter::RecordJson(const CaptureRecord& r, const CaptureFiles& files
 }
 
 std::string CaptureRecord::IndividualKey() const {
-  if (mission_id.empty() || track_id < 0) return "";
+  if (mission_id.empty()) return "";
+  if (individual_id >= 0) return mission_id + "/" + std::to_string(individual_id);
+  if (track_id < 0) return "";
   return mission_id + "/" + std::to_string(track_id);
 }
 

@@ -49,6 +49,12 @@ struct CaptureRecord {
   int cls = 0;
   std::string cls_name;  // detector class name when known
   int track_id = -1;
+  // The herd roster's individual (mission/herd_roster.h), which outlives
+  // its tracks; -1 without a roster (the track id stands for it).
+  int individual_id = -1;
+  // False for an opportunistic capture: the animal qualified while another
+  // was the target. Absent in records written before herd surveys.
+  std::optional<bool> target;
   std::optional<Pose> pose;        // smoothed pose at capture
   std::optional<PoseProbs> probs;  // canonical order
   int frame_width = 0, frame_height = 0;
@@ -62,7 +68,8 @@ struct CaptureRecord {
   std::optional<AnimalFix> animal;      // the animal's ground position
   std::string time_utc;                 // exposure time, ISO-8601 UTC
   std::string detector;                 // detector name and version
-  // "<mission_id>/<track_id>", or "" without a mission id or track.
+  // "<mission_id>/<individual_id>" with a roster, else
+  // "<mission_id>/<track_id>"; "" without a mission id or either.
   std::string IndividualKey() const;
 };
 

@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/config.h"
 #include "core/types.h"
@@ -30,6 +31,12 @@ struct CaptureDecision {
   // The frame `box` was seen in. The current frame, except for the paper's
   // timeout_best_effort, which keeps the best box of the whole approach.
   int64_t frame_idx = 0;
+  // The roster's individual (mission/herd_roster.h); -1 where the profile
+  // keeps no roster (then the track id stands for the individual).
+  int individual = -1;
+  // False for an animal captured because it qualified while another was
+  // the target (opportunistic capture).
+  bool target = true;
 };
 
 // Everything the controller decided for one frame. Besides the command it
@@ -53,6 +60,12 @@ struct ControlOutput {
   // Bearing of the target from the camera axis (rad, clockwise positive).
   double target_bearing_rad = 0;
   std::optional<CaptureDecision> capture;
+  // Further captures of this frame: other animals that met the capture
+  // criteria while they were not the target (target == false). Written
+  // like `capture`, after it.
+  std::vector<CaptureDecision> also_captured;
+  // A disturbance back-off started on this frame (counted in summaries).
+  bool backoff = false;
   std::string note;  // why, in a few words ("flee: holding", "orbit cw", ...)
 };
 
@@ -77,6 +90,10 @@ class Controller {
   virtual bool Done() const = 0;
   // The profile's name: "paper" or "orbit" (or a baseline's).
   virtual std::string Name() const = 0;
+  // The herd roster as roster.json holds it (mission/herd_roster.h), and a
+  // number that changes whenever it does; null / -1 for profiles without one.
+  virtual Json RosterJson() const { return nullptr; }
+  virtual int64_t RosterVersion() const { return -1; }
 };
 
 // Builds the controller for `profile` ("paper", "orbit", and the simulator's

@@ -10,11 +10,20 @@ namespace doac {
 
 OrbitController::OrbitController(const Json& config)
     : cfg_(OrbitConfigFromConfig(config)),
+      herd_cfg_(HerdConfigFromConfig(config)),
+      roster_(RosterConfigFromConfig(config), CameraFromConfig(config),
+              PositionErrorsFromConfig(config)),
+      planner_(herd_cfg_),
       guard_cfg_(GuardConfigFromConfig(config)),
       scene_(config),
       goals_(FlankBurstConfigFromConfig(config)),
       guard_(guard_cfg_),
       dir_(cfg_.default_direction) {}
+
+int OrbitController::Rid(const Track& t) const {
+  const int id = roster_.IdOf(t.id);
+  return id >= 0 ? id : -1000000 - t.id;  // not rostered: its own goals
+}
 
 void OrbitController::Search(ControlOutput* out) const {
   out->state = MissionState::kSearch;
@@ -37,7 +46,10 @@ bool OrbitController::PickTarget(double t) {
 }
 
 void OrbitController::Release(bool done) {
-  if (done && target_ >= 0) scene_.MarkDone(target_);
+  if (done && target_ >= 0) {
+    scene_.MarkDone(target_);
+    roster_.MarkDone(roster_.IdOf(target_));
+  }
   target_ = -1;
   approaching_ = false;
 }
@@ -122,7 +134,7 @@ void OrbitController::Approach(const Track& t, double range, double bearing, Con
 
 SpeciesProfile OrbitController::Aim(const Track& t) const {
   const SpeciesProfile& s = scene_.SpeciesOf(t);
-  return s.WithGoals(goals_.Goals(t.id, s));
+  return s.WithGoals(goals_.Goals(Rid(t), s));
 }
 
 bool OrbitController::Framed(const Box& b) const {
@@ -167,14 +179,16 @@ void OrbitController::CaptureFlank(const Track& t, const std::string& reason, do
   out->cmd = Command();
   out->note = "capture: " + reason;
   ++captures_;
-  goals_.Captured(t.id, out->capture->pose, time);
-  if (reason == "timeout_best_effort") goals_.Finish(t.id);
-  if (!goals_.InBurst(t.id)) FlankDone(t, time);
+  out->capture->individual = roster_.IdOf(t.id);
+  goals_.Captured(Rid(t), out->capture->pose, time);
+  roster_.Captured(out->capture->individual, out->capture->pose, 0, time);
+  if (reason == "timeout_best_effort") goals_.Finish(Rid(t));
+  if (!goals_.InBurst(Rid(t))) FlankDone(t, time);
   if (cfg_.max_captures > 0 && captures_ >= cfg_.max_captures) done_ = true;
 }
 
 void OrbitController::FlankDone(const Track& t, double time) {
-  if (goals_.Complete(t.id, scene_.SpeciesOf(t))) {
+  if (goals_.Complete(Rid(t), scene_.SpeciesOf(t))) {
     Release(true);
     return;
   }
@@ -185,13 +199,13 @@ void OrbitController::FlankDone(const Track& t, double time) {
 
 void OrbitController::Pursue(const Track& tr, double t, ControlOutput* out) {
   const SpeciesProfile aim = Aim(tr);
-  std::string reason = goals_.Ready(tr.id, t) ? scene_.CaptureReason(tr, aim) : "";
+  std::string reason = goals_.Ready(Rid(tr), t) ? scene_.CaptureReason(tr, aim) : "";
   if (!reason.empty() && !Framed(tr.det.box)) reason.clear();
   const PoseFusion* f = scene_.Fusion(tr.id);
   const bool gate = f && SurfaceGate(*f, aim, scene_.pose_config(), approaching_);
   if (!reason.empty()) {
     CaptureFlank(tr, reason, t, out);
-  } else if (goals_.InBurst(tr.id)) {
+  } else if (goals_.InBurst(Rid(tr))) {
     // Between the frames of a burst: hold the view.
     approaching_ = true;
     Approach(tr, out->target_range_m, out->target_bearing_rad, out);
@@ -236,6 +250,17 @@ std::optional<ControlOutput> OrbitController::Predict(
 
 ControlOutput OrbitController::Decide(double t) {
   ControlOutput out;
+  roster_.Update(scene_, t);
+  DronePose dp;
+  if (HerdPose(&dp)) {
+    HerdDecide(t, dp, &out);
+    Opportunistic(t, &out);
+    out.cmd = LimitCommand(out.cmd, cfg_);
+    last_cmd_ = out.cmd;
+    last_t_ = t;
+    has_last_t_ = true;
+    return out;
+  }
   // Keep the target while its track lives; give up when lost too long.
   const Track* tr = target_ >= 0 ? scene_.Find(target_) : nullptr;
   if (target_ >= 0 &&
@@ -265,7 +290,7 @@ ControlOutput OrbitController::Decide(double t) {
     out.cmd.yaw_rate = static_cast<float>(cfg_.yaw_gain * out.target_bearing_rad);
     out.note = "target lost: waiting";
   } else {
-    if (goals_.Update(tr->id, t)) FlankDone(*tr, t);  // a burst ran out of time
+    if (goals_.Update(Rid(*tr), t)) FlankDone(*tr, t);  // a burst ran out of time
     if (target_ < 0) {
       out.state = MissionState::kSearch;
       out.note = "flanks done: next animal";
@@ -273,11 +298,206 @@ ControlOutput OrbitController::Decide(double t) {
       Pursue(*tr, t, &out);
     }
   }
+  Opportunistic(t, &out);
   out.cmd = LimitCommand(out.cmd, cfg_);
   last_cmd_ = out.cmd;
   last_t_ = t;
   has_last_t_ = true;
   return out;
+}
+
+// --- Herd survey -----------------------------------------------------------
+
+bool OrbitController::HerdPose(DronePose* dp) const {
+  if (!herd_cfg_.enabled) return false;
+  const auto& tel = scene_.frame().telemetry;
+  if (!tel || !roster_.DronePosition(*tel, &dp->north_m, &dp->east_m)) return false;
+  dp->alt_m = tel->alt_rel_m;
+  dp->yaw_rad = tel->yaw_rad;
+  return true;
+}
+
+const SpeciesProfile& OrbitController::SpeciesOfEntry(const RosterEntry& r) const {
+  return scene_.SpeciesOfClass(r.cls);
+}
+
+std::vector<Pose> OrbitController::Needed(const RosterEntry& r, double t) const {
+  const SpeciesProfile& s = SpeciesOfEntry(r);
+  std::vector<Pose> out;
+  const int rid = r.id;
+  if (goals_.InBurst(rid)) return out;  // being collected right now
+  for (Pose f : goals_.Goals(rid, s)) {
+    const auto it = given_up_.find({rid, static_cast<int>(f)});
+    if (it != given_up_.end() && t - it->second < 3 * herd_cfg_.dwell_s) continue;
+    out.push_back(f);
+  }
+  return out;
+}
+
+double OrbitController::Overlap(const Track& t) const {
+  const Box& b = t.det.box;
+  if (b.area() <= 0) return 1;
+  double covered = 0;
+  for (const Track& o : scene_.tracks()) {
+    if (o.id == t.id || !o.updated()) continue;
+    const Box& c = o.det.box;
+    const double w = std::min(b.x2, c.x2) - std::max(b.x1, c.x1);
+    const double h = std::min(b.y2, c.y2) - std::max(b.y1, c.y1);
+    if (w > 0 && h > 0) covered = std::max(covered, w * h / b.area());
+  }
+  return covered;
+}
+
+void OrbitController::CollectedFlank(int rid, const Track& t) {
+  if (goals_.InBurst(rid) || !goals_.Complete(rid, scene_.SpeciesOf(t))) return;
+  roster_.MarkDone(rid);
+  if (const RosterEntry* r = roster_.Find(rid)) {
+    for (int id : r->track_ids) scene_.MarkDone(id);
+  }
+}
+
+void OrbitController::Opportunistic(double t, ControlOutput* out) {
+  const int taken = out->capture ? out->capture->track_id : -1;
+  for (const Track& tr : scene_.tracks()) {
+    if (tr.id == taken || !tr.confirmed() || !tr.updated()) continue;
+    const int rid = roster_.IdOf(tr.id);
+    if (rid < 0) continue;
+    // The one-by-one profile's own target goes through Pursue.
+    if (!plan_ && tr.id == target_) continue;
+    const SpeciesProfile& s = scene_.SpeciesOf(tr);
+    const std::vector<Pose> goals = goals_.Goals(rid, s);
+    if (goals.empty() || !goals_.Ready(rid, t)) continue;
+    const std::string reason = scene_.CaptureReason(tr, s.WithGoals(goals));
+    if (reason.empty() || !Framed(tr.det.box) || Overlap(tr) > herd_cfg_.max_overlap_frac) continue;
+    CaptureDecision c = scene_.MakeCapture(tr, reason);
+    c.individual = rid;
+    c.target = plan_ && plan_->individual == rid;
+    const CaptureCriteria& k = scene_.criteria();
+    const double size = std::min(tr.det.box.w() / k.NeedW(), tr.det.box.h() / k.NeedH());
+    goals_.Captured(rid, c.pose, t);
+    roster_.Captured(rid, c.pose, std::min(1.0, size) * c.probs[static_cast<int>(c.pose)], t);
+    CollectedFlank(rid, tr);
+    ++captures_;
+    if (c.target && !out->capture) {
+      out->capture = c;
+      out->state = MissionState::kCapture;
+      out->note = "capture: " + reason;
+    } else {
+      out->also_captured.push_back(c);
+    }
+    if (cfg_.max_captures > 0 && captures_ >= cfg_.max_captures) done_ = true;
+  }
+}
+
+void OrbitController::HerdDecide(double t, const DronePose& dp, ControlOutput* out) {
+  // Bursts whose time is up collect their flank.
+  for (const RosterEntry& r : roster_.entries()) {
+    if (goals_.Update(r.id, t) && r.track_id >= 0) {
+      if (const Track* tr = scene_.Find(r.track_id)) CollectedFlank(r.id, *tr);
+    }
+  }
+  const RosterEntry* aim = plan_ ? roster_.Find(plan_->individual) : nullptr;
+  const Track* tr = aim && aim->track_id >= 0 ? scene_.Find(aim->track_id) : nullptr;
+  target_ = tr ? tr->id : -1;
+  const double target_speed =
+      tr && tr->updated() && tr->hits >= guard_cfg_.min_track_hits ? scene_.SpeedBL(*tr) : -1;
+  const GuardVerdict g =
+      guard_.Update(t, target_speed, scene_.GroupSpeeds(guard_cfg_.min_track_hits));
+  if (tr) scene_.Describe(*tr, out);
+  if (g.active) {
+    if (!guard_was_active_) {
+      // Back off: everyone moving fast (and the target) rests a while.
+      out->backoff = true;
+      ++backoffs_;
+      backoff_until_ = t + guard_cfg_.backoff_s;
+      for (const Track& o : scene_.tracks()) {
+        if (o.confirmed() && o.updated() && o.hits >= guard_cfg_.min_track_hits &&
+            scene_.SpeedBL(o) >= guard_cfg_.flee_bl_s) {
+          roster_.CoolDown(roster_.IdOf(o.id), t);
+        }
+      }
+      if (plan_) roster_.CoolDown(plan_->individual, t);
+      plan_.reset();
+      roster_.SetTarget(-1);
+    }
+    guard_was_active_ = true;
+    out->state = MissionState::kHold;
+    out->cmd = Command();
+    // Up to the transit height, and away for backoff_s.
+    if (dp.alt_m < herd_cfg_.transit_alt_m) {
+      out->cmd.vertical = -static_cast<float>(herd_cfg_.vertical_speed_mps);
+    }
+    if (t < backoff_until_) out->cmd.forward = -static_cast<float>(guard_cfg_.backoff_mps);
+    out->note = "back-off: " + g.reason;
+    return;
+  }
+  guard_was_active_ = false;
+
+  auto species = [this](const RosterEntry& r) -> const SpeciesProfile& {
+    return SpeciesOfEntry(r);
+  };
+  auto needed = [this, t](const RosterEntry& r) { return Needed(r, t); };
+  // The plan: kept while it stays good, re-scored every replan_s.
+  if (plan_) {
+    const std::vector<Pose> still = aim ? Needed(*aim, t) : std::vector<Pose>{};
+    const bool wanted = std::find(still.begin(), still.end(), plan_->flank) != still.end();
+    if (!wanted && !goals_.InBurst(plan_->individual)) plan_.reset();  // collected
+  }
+  if (plan_ && arrive_t_ >= 0 && t - arrive_t_ > herd_cfg_.dwell_s &&
+      !goals_.InBurst(plan_->individual)) {
+    given_up_[{plan_->individual, static_cast<int>(plan_->flank)}] = t;
+    plan_.reset();
+  }
+  if (!plan_ || t - plan_t_ >= herd_cfg_.replan_s) {
+    std::optional<HerdPlan> cur =
+        plan_ ? planner_.Rescore(*plan_, roster_, species, needed, dp, t) : std::nullopt;
+    if (plan_ && !cur && goals_.InBurst(plan_->individual)) cur = plan_;
+    std::optional<HerdPlan> best = planner_.Plan(roster_, species, needed, dp, t);
+    const bool dwelling = arrive_t_ >= 0;
+    if (!cur || (best && !dwelling && best->score() > herd_cfg_.switch_gain * cur->score())) {
+      if (!cur || best->individual != cur->individual || best->flank != cur->flank) {
+        arrive_t_ = -1;
+      }
+      cur = best;
+    }
+    plan_ = cur;
+    plan_t_ = t;
+  }
+  roster_.SetTarget(plan_ ? plan_->individual : -1);
+  if (!plan_) {
+    // Nothing to plan on yet (headings still being assessed) or every known
+    // animal done or resting: watch the largest animal in view, else search.
+    const Track* big = LargestTrack(scene_.tracks(), [&](const Track& o) {
+      const RosterEntry* r = roster_.Find(roster_.IdOf(o.id));
+      return o.updated() && r && r->state == RosterState::kAvailable;
+    });
+    if (big) {
+      out->state = MissionState::kOrient;
+      out->cmd.yaw_rate = static_cast<float>(cfg_.yaw_gain * scene_.Bearing(*big));
+      out->note = "assessing the herd";
+    } else {
+      Search(out);
+      if (dp.alt_m < herd_cfg_.transit_alt_m) {
+        out->cmd.vertical = -static_cast<float>(herd_cfg_.vertical_speed_mps);
+      }
+    }
+    return;
+  }
+  out->cmd = planner_.Steer(*plan_, roster_, species, dp, cfg_.max_speed_mps);
+  const std::string what = "#" + std::to_string(plan_->individual) + " " + PoseName(plan_->flank);
+  if (arrive_t_ < 0 && planner_.Arrived(*plan_, dp)) arrive_t_ = t;
+  if (arrive_t_ >= 0) {
+    out->state = MissionState::kApproach;
+    // At the viewpoint: hold it, centred on the animal when in sight.
+    if (tr && tr->updated()) {
+      out->cmd.yaw_rate = static_cast<float>(cfg_.yaw_gain * scene_.Bearing(*tr));
+      FrameVertically(scene_.ControlBox(*tr), scene_.Range(*tr), out);
+    }
+    out->note = "at viewpoint " + what;
+  } else {
+    out->state = MissionState::kOrient;
+    out->note = "to viewpoint " + what + " (sees " + std::to_string(plan_->also_sees) + " more)";
+  }
 }
 
 }  // namespace doac

@@ -15,6 +15,19 @@
 //   flank is collected, or after target_timeout_s per flank, it marks the
 //   animal done and moves on.
 // - The disturbance guard suspends all of this while animals flee.
+//
+// With GPS telemetry and mission.herd.enabled (the default) it surveys the
+// herd instead of one animal at a time:
+// - every animal seen joins the herd roster (herd_roster.h), which keeps
+//   its flanks across track losses; capture goals are per individual;
+// - every animal in the frame that meets the capture criteria with a flank
+//   it still needs is captured (opportunistic capture), not only the target;
+// - the herd planner (herd_planner.h) picks the next (individual, flank)
+//   by gain over cost and flies to its viewpoint high, slowly near animals
+//   and outside their flight-initiation distances; after dwell_s there
+//   without the flank it plans again;
+// - when the guard trips it backs off: climbs to the transit height and
+//   retreats, puts the animals involved on cool-down and plans elsewhere.
 // Commands are SI, body frame (core/types.h Command).
 #ifndef DOAC_MISSION_ORBIT_CONTROLLER_H_
 #define DOAC_MISSION_ORBIT_CONTROLLER_H_
@@ -22,6 +35,8 @@
 #include "mission/controller.h"
 #include "mission/disturbance_guard.h"
 #include "mission/flank_goals.h"
+#include "mission/herd_planner.h"
+#include "mission/herd_roster.h"
 #include "mission/orbit_config.h"
 #include "mission/tracked_scene.h"
 
@@ -36,11 +51,16 @@ class OrbitController : public Controller {
                                        const std::optional<Telemetry>& telemetry) const override;
   bool Done() const override { return done_; }
   std::string Name() const override { return "orbit"; }
+  Json RosterJson() const override { return roster_.ToJson(); }
+  int64_t RosterVersion() const override { return roster_.version(); }
 
   int target_id() const { return target_; }
   int orbit_direction() const { return dir_; }
   int captures() const { return captures_; }
   const FlankGoals& goals() const { return goals_; }
+  const HerdRoster& roster() const { return roster_; }
+  const std::optional<HerdPlan>& plan() const { return plan_; }
+  int backoffs() const { return backoffs_; }
 
  private:
   // Everything Step does after the scene took the frame, at time `t`.
@@ -68,7 +88,31 @@ class OrbitController : public Controller {
   // Circling distance for `t`: orbit_radius_m, or farther for a tall animal.
   double OrbitRadius(const Track& t) const;
 
+  // The roster's individual behind track `t` (capture goals are kept per
+  // individual).
+  int Rid(const Track& t) const;
+  // Herd survey (see above): the drone in the roster's frame, when known.
+  bool HerdPose(DronePose* dp) const;
+  void HerdDecide(double t, const DronePose& dp, ControlOutput* out);
+  // Every qualifying animal of this frame not captured yet: captured.
+  void Opportunistic(double t, ControlOutput* out);
+  // The flanks `r` still needs (skipping ones given up on recently).
+  std::vector<Pose> Needed(const RosterEntry& r, double t) const;
+  const SpeciesProfile& SpeciesOfEntry(const RosterEntry& r) const;
+  // Share of `b` covered by other boxes of this frame.
+  double Overlap(const Track& t) const;
+  void CollectedFlank(int rid, const Track& t);
+
   OrbitConfig cfg_;
+  HerdConfig herd_cfg_;
+  HerdRoster roster_;
+  HerdPlanner planner_;
+  std::optional<HerdPlan> plan_;
+  double plan_t_ = -1e9, arrive_t_ = -1;
+  std::map<std::pair<int, int>, double> given_up_;  // (individual, flank) -> when
+  bool guard_was_active_ = false;
+  double backoff_until_ = -1;
+  int backoffs_ = 0;
   GuardConfig guard_cfg_;
   TrackedScene scene_;
   FlankGoals goals_;

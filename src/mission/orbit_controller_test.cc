@@ -198,6 +198,7 @@ TEST_F(OrbitTest, CapturesEachAnimalOnceThenMovesOn) {
   const Detection a = Det(BoxAt(1000, 1000, 400, 250), Pose::kLeft);
   const Detection b = Det(BoxAt(2800, 1000, 300, 200), Pose::kRight);
   std::vector<int> captured;
+  int not_target = 0;
   for (int i = 0; i < 10; ++i) {
     const ControlOutput o = Step({a, b});
     if (o.capture) {
@@ -206,8 +207,15 @@ TEST_F(OrbitTest, CapturesEachAnimalOnceThenMovesOn) {
       EXPECT_TRUE(o.cmd.IsZero());
       EXPECT_EQ(o.capture->frame_idx, idx_);
     }
+    // The other animal qualifies too: captured on the same frame, not the target.
+    for (const CaptureDecision& d : o.also_captured) {
+      captured.push_back(d.track_id);
+      EXPECT_FALSE(d.target);
+      ++not_target;
+    }
   }
   ASSERT_EQ(captured.size(), 2u);
+  EXPECT_EQ(not_target, 1);
   EXPECT_NE(captured[0], captured[1]);
   EXPECT_EQ(orbit()->captures(), 2);
   EXPECT_FALSE(c_->Done());

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 
 #include "core/error.h"
 
@@ -20,16 +21,17 @@ std::map<std::string, SpeciesProfile> BuiltIns() {
   // Stripes on the flanks; left and right differ, each side is its own ID.
   m["zebra"] = {"zebra", 2.5, 1.4, kLateral, {"zebra"}, kLateral};
   // Coat patches on flank and neck; height to the head.
-  m["giraffe"] = {"giraffe", 3.5, 5.0, kLateral, {"giraffe"}, kLateral};
+  m["giraffe"] = {"giraffe", 3.5, 5.0, kLateral, {"giraffe"}, kLateral, 30.0};
   // Flank stripes (head and body about 2 m; boxes often include the tail).
   m["tiger"] = {"tiger", 2.5, 1.0, kLateral, {"tiger"}, kLateral};
   // Ear outlines (notches, tears, veins) show from the front and the sides.
   // One picture of any of them (no flanks to collect).
   const std::vector<Pose> ears = {Pose::kFront, Pose::kFrontLeft, Pose::kLeft, Pose::kRight,
                                   Pose::kFrontRight};
-  m["elephant"] = {"elephant", 6.0, 3.0, ears, {"elephant"}, {}};
+  m["elephant"] = {"elephant", 6.0, 3.0, ears, {"elephant"}, {}, 40.0};
   // Coat patches on the flanks.
-  m["wild_dog"] = {"wild_dog", 1.1, 0.7, kLateral, {"wild_dog", "wild dog", "painted"}, kLateral};
+  m["wild_dog"] = {"wild_dog", 1.1, 0.7, kLateral, {"wild_dog", "wild dog", "painted"},
+                   kLateral,   35.0};
   return m;
 }
 
@@ -76,6 +78,10 @@ SpeciesTable SpeciesTable::FromConfig(const Json& config) {
     }
     p.body_length_m = GetNumber(v, "body_length_m", p.body_length_m, w);
     p.body_height_m = GetNumber(v, "body_height_m", p.body_height_m, w);
+    p.flight_initiation_m = GetNumber(v, "flight_initiation_m", p.flight_initiation_m, w);
+    if (!(p.flight_initiation_m >= 0) || !std::isfinite(p.flight_initiation_m)) {
+      throw Error(w + ".flight_initiation_m: must be a finite distance of at least 0 m");
+    }
     if (!(p.body_length_m > 0) || !(p.body_height_m > 0)) {
       throw Error(w + ": body_length_m and body_height_m must be positive");
     }

@@ -27,6 +27,11 @@ struct SpeciesProfile {
   // is fully known with both flanks; one side is allowed. Empty: one
   // capture of any surface (elephant). Each flank is one of `surfaces`.
   std::vector<Pose> flanks;
+  // The drone distance (m) inside which this species may take flight: the
+  // herd planner keeps its paths and viewpoints outside it (key
+  // flight_initiation_m; the disturbance distance weighs height above the
+  // animal by mission.herd.altitude_weight).
+  double flight_initiation_m = 25.0;
   bool Wants(Pose p) const;
   // This profile with `surfaces` narrowed to `goals` (the flanks still
   // missing of one individual); `goals` empty keeps every surface.

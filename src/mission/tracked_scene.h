@@ -50,6 +50,7 @@ class TrackedScene {
   // The fused pose of a track (nullptr before its first classified frame).
   const PoseFusion* Fusion(int id) const;
   const SpeciesProfile& SpeciesOf(const Track& t) const { return species_.ForClass(t.det.cls); }
+  const SpeciesProfile& SpeciesOfClass(int cls) const { return species_.ForClass(cls); }
   // The box used for control: this frame's detection, or the prediction
   // while the track is lost.
   Box ControlBox(const Track& t) const;
@@ -79,6 +80,7 @@ class TrackedScene {
 
   const FrameInput& frame() const { return frame_; }
   double focal_px() const { return focal_px_; }
+  const CameraConfig& camera() const { return camera_; }
   const PoseFusionConfig& pose_config() const { return pose_cfg_; }
   const CaptureCriteria& criteria() const { return criteria_; }
 

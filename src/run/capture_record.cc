@@ -19,6 +19,8 @@ CaptureRecord BuildCaptureRecord(const CaptureDecision& d, const FrameInput& sho
     rec.cls_name = ctx.class_names[d.cls];
   }
   rec.track_id = d.track_id;
+  rec.individual_id = d.individual;
+  rec.target = d.target;
   rec.pose = d.pose;
   rec.probs = d.probs;
   rec.frame_width = shot.width;

@@ -64,9 +64,12 @@ std::string EventsCsvRow(const FrameInput& f, const ControlOutput& o, double lat
   s += ',';
   Num(&s, o.cmd.yaw_rate);
   s += ',';
-  s += o.capture ? '1' : '0';
+  // Any capture of this frame: the target's, else the first opportunistic one.
+  const CaptureDecision* shot =
+      o.capture ? &*o.capture : (o.also_captured.empty() ? nullptr : &o.also_captured.front());
+  s += shot ? '1' : '0';
   s += ',';
-  if (o.capture) s += o.capture->reason;
+  if (shot) s += shot->reason;
   s += ',';
   if (o.has_target && o.target_track >= 0) s += std::to_string(o.target_track);
   s += ',';

@@ -30,6 +30,12 @@ std::string Fixed(double v, int prec) {
 
 bool Set(const std::atomic<bool>* f) { return f && f->load(); }
 
+// roster.json: the controller's herd roster (mission/herd_roster.h), whole.
+void WriteRoster(const std::string& out_dir, const Controller& ctl) {
+  WriteFileAtomic((std::filesystem::path(out_dir) / "roster.json").string(),
+                  ctl.RosterJson().dump(1) + "\n");
+}
+
 // The files of one mission; none at all without out_dir.
 struct Outputs {
   std::unique_ptr<EventsLog> events;
@@ -117,6 +123,8 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
   std::optional<Observation> obs;
   Command held;  // the newest command, held between perceived frames
   bool finished = false;
+  int64_t roster_version = -1;
+  double roster_written_s = -1e9;
 
   // With a vehicle the failsafe supervisor decides first, every tick.
   std::unique_ptr<FailsafeSupervisor> own_supervisor;
@@ -260,10 +268,14 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
         ev.latency_ms = ev.perception_age_ms;
         res.latency_ms.push_back(ev.latency_ms);
         if (files.events) files.events->Write(obs->frame, out, ev.latency_ms);
-        if (out.capture) {
-          if (vehicle) vehicle->TriggerCamera();
+        // The target's capture first, then every other animal that qualified.
+        std::vector<const CaptureDecision*> decided;
+        if (out.capture) decided.push_back(&*out.capture);
+        for (const CaptureDecision& d : out.also_captured) decided.push_back(&d);
+        if (!decided.empty() && vehicle) vehicle->TriggerCamera();
+        for (const CaptureDecision* d : decided) {
           MissionCapture c;
-          c.decision = *out.capture;
+          c.decision = *d;
           c.fired_at = obs->frame.frame_idx;
           const int64_t idx = c.decision.frame_idx > 0 ? c.decision.frame_idx : c.fired_at;
           const FrameInput* shot = nullptr;
@@ -292,6 +304,17 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
           if (files.captures) c.files = files.WriteCapture(c.record, image, opts.log);
           res.captures.push_back(c);
           for (MissionObserver* o : opts.observers) o->OnCapture(res.captures.back());
+        }
+        // roster.json, rewritten (atomically) when it changed, at most once a
+        // second of the loop clock and at every capture.
+        if (!opts.out_dir.empty()) {
+          const int64_t v = ctl->RosterVersion();
+          if (v >= 0 && v != roster_version &&
+              (!decided.empty() || now - roster_written_s >= 1.0)) {
+            WriteRoster(opts.out_dir, *ctl);
+            roster_version = v;
+            roster_written_s = now;
+          }
         }
       }
       for (MissionObserver* o : opts.observers) o->OnFrame(ev);
@@ -340,6 +363,15 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
     res.failsafe += (res.failsafe.empty() ? "" : "|") + f;
   }
   res.seconds = source->Now() - t0;
+  if (!opts.out_dir.empty() && ctl->RosterVersion() >= 0 &&
+      ctl->RosterVersion() != roster_version) {
+    try {
+      WriteRoster(opts.out_dir, *ctl);
+    } catch (const std::exception& e) {
+      if (!(opts.hold_on_error && vehicle)) throw;
+      opts.log(std::string("roster: ") + e.what());
+    }
+  }
   if (opts.hold_on_error && vehicle) {
     try {
       files.Close();

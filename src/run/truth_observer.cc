@@ -92,6 +92,8 @@ void GroundTruthObserver::OnFrame(const FrameEvent& e) {
     }
   }
   tally_.min_distance_m = std::min(tally_.min_distance_m, nearest);
+  tally_.herd_size = static_cast<int>(w.animals().size());
+  if (e.output && e.output->backoff) ++tally_.backoffs;
   // A violation is the drone's own doing: flying toward an animal that is
   // already inside the standoff. An animal walking up to a hovering drone
   // is not one (it still shows in min_distance_m).
@@ -142,6 +144,13 @@ void GroundTruthObserver::OnCapture(const MissionCapture& mc) {
     int both = 0;
     for (int id : usable_left_ids_) both += usable_right_ids_.count(id) ? 1 : 0;
     tally_.both_flanks_usable = both;
+    const int herd = static_cast<int>(source_->world().animals().size());
+    if (herd > 0 && tally_.time_to_half_herd_s < 0 && 2 * both >= herd) {
+      tally_.time_to_half_herd_s = c.t;
+    }
+    if (herd > 0 && tally_.time_to_whole_herd_s < 0 && both >= herd) {
+      tally_.time_to_whole_herd_s = c.t;
+    }
     if (tally_.time_to_first_usable_s < 0) tally_.time_to_first_usable_s = c.t;
   }
   if (truth_csv_) {

@@ -73,6 +73,12 @@ struct TruthTally {
   // (the flank the camera truly saw).
   int usable_left = 0, usable_right = 0, both_flanks_usable = 0;
   std::vector<double> position_errors_m;  // per capture with a position
+  // Herd coverage: the herd's size, and when half of it and all of it had
+  // both flanks usable (-1: never); disturbance back-offs the controller
+  // started (ControlOutput::backoff).
+  int herd_size = 0;
+  double time_to_half_herd_s = -1, time_to_whole_herd_s = -1;
+  int backoffs = 0;
 };
 
 class GroundTruthObserver : public MissionObserver {

@@ -1,0 +1,258 @@
+#include "mission/herd_planner.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+
+namespace doac {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+double Wrap(double a) { return std::remainder(a, 2 * M_PI); }
+
+// The relative azimuth (heading minus line of sight) at which `flank` faces
+// the camera: front is pi (facing it), left is pi + pi/2, ...
+double FlankRel(Pose flank) { return M_PI + static_cast<int>(flank) * M_PI / 4; }
+
+}  // namespace
+
+HerdConfig HerdConfigFromConfig(const Json& config) {
+  const Json& s = GetSection(GetSection(config, "mission", ""), "herd", "mission");
+  const std::string w = "mission.herd";
+  HerdConfig c;
+  c.enabled = GetBool(s, "enabled", c.enabled, w);
+  auto num = [&](const char* k, double* v) { *v = GetNumber(s, k, *v, w); };
+  num("capture_range_m", &c.capture_range_m);
+  num("view_depression_deg", &c.view_depression_deg);
+  num("transit_alt_m", &c.transit_alt_m);
+  num("descend_radius_m", &c.descend_radius_m);
+  num("arrive_radius_m", &c.arrive_radius_m);
+  num("transit_speed_mps", &c.transit_speed_mps);
+  num("near_speed_mps", &c.near_speed_mps);
+  num("vertical_speed_mps", &c.vertical_speed_mps);
+  num("settle_s", &c.settle_s);
+  num("dwell_s", &c.dwell_s);
+  num("replan_s", &c.replan_s);
+  num("switch_gain", &c.switch_gain);
+  num("altitude_weight", &c.altitude_weight);
+  num("fid_margin", &c.fid_margin);
+  num("min_fid_share", &c.min_fid_share);
+  num("risk_weight_s", &c.risk_weight_s);
+  num("flank_tolerance_deg", &c.flank_tolerance_deg);
+  num("heading_age_s", &c.heading_age_s);
+  num("position_age_s", &c.position_age_s);
+  num("fov_deg", &c.fov_deg);
+  num("max_overlap_frac", &c.max_overlap_frac);
+  for (double v : {c.capture_range_m, c.transit_alt_m, c.transit_speed_mps, c.near_speed_mps,
+                   c.vertical_speed_mps, c.heading_age_s, c.position_age_s}) {
+    if (!(v > 0) || !std::isfinite(v)) {
+      throw Error(w + ": ranges, heights, speeds and ages must be positive and finite");
+    }
+  }
+  if (!(c.view_depression_deg > 0 && c.view_depression_deg < 90)) {
+    throw Error(w + ".view_depression_deg: must be between 0 and 90 degrees");
+  }
+  if (!(c.max_overlap_frac >= 0 && c.max_overlap_frac <= 1)) {
+    throw Error(w + ".max_overlap_frac: must be in [0, 1]");
+  }
+  return c;
+}
+
+double HerdPlanner::DisturbanceDistance(const RosterEntry& r, const SpeciesProfile& s, double n,
+                                        double e, double alt) const {
+  const double horiz = std::hypot(n - r.north_m, e - r.east_m);
+  const double above = std::max(0.0, alt - s.body_height_m);
+  return std::hypot(horiz, cfg_.altitude_weight * above);
+}
+
+double HerdPlanner::RiskAt(const HerdRoster& roster, const SpeciesOfEntry& species, double n,
+                           double e, double alt) const {
+  double risk = 0;
+  for (const RosterEntry& r : roster.entries()) {
+    if (!r.has_position) continue;
+    const SpeciesProfile& s = species(r);
+    const double fid = s.flight_initiation_m * cfg_.fid_margin;
+    if (fid <= 0) continue;
+    const double d = DisturbanceDistance(r, s, n, e, alt);
+    if (d < fid) risk += (1 - d / fid) * (1 - d / fid);
+  }
+  return risk;
+}
+
+double HerdPlanner::ClosestShare(const HerdRoster& roster, const SpeciesOfEntry& species, double n,
+                                 double e, double alt) const {
+  double share = 1e9;
+  for (const RosterEntry& r : roster.entries()) {
+    if (!r.has_position) continue;
+    const SpeciesProfile& s = species(r);
+    const double fid = s.flight_initiation_m * cfg_.fid_margin;
+    if (fid <= 0) continue;
+    share = std::min(share, DisturbanceDistance(r, s, n, e, alt) / fid);
+  }
+  return share;
+}
+
+HerdPlan HerdPlanner::Viewpoint(const RosterEntry& r, Pose flank) const {
+  HerdPlan p;
+  p.individual = r.id;
+  p.flank = flank;
+  // Line of sight that shows `flank`: heading minus the flank's relative azimuth.
+  p.look_rad = Wrap(r.heading_rad - FlankRel(flank));
+  const double dep = cfg_.view_depression_deg * kDeg;
+  const double horiz = cfg_.capture_range_m * std::cos(dep);
+  p.north_m = r.north_m - horiz * std::cos(p.look_rad);
+  p.east_m = r.east_m - horiz * std::sin(p.look_rad);
+  p.alt_m = cfg_.capture_range_m * std::sin(dep) + 0.5 * std::max(r.height_m, 1.0);
+  return p;
+}
+
+std::optional<HerdPlan> HerdPlanner::Score(HerdPlan p, const HerdRoster& roster,
+                                           const SpeciesOfEntry& species,
+                                           const NeededFlanks& needed, const DronePose& drone,
+                                           double t) const {
+  const RosterEntry* a = roster.Find(p.individual);
+  if (!a) return std::nullopt;
+  if (ClosestShare(roster, species, p.north_m, p.east_m, p.alt_m) < cfg_.min_fid_share) {
+    return std::nullopt;
+  }
+  const double tol = cfg_.flank_tolerance_deg * kDeg;
+  auto fresh = [&](const RosterEntry& r) {
+    return std::exp(-(t - r.last_seen_t) / cfg_.heading_age_s);
+  };
+  p.gain = fresh(*a);
+  p.also_sees = 0;
+  for (const RosterEntry& x : roster.entries()) {
+    if (x.id == a->id || x.state != RosterState::kAvailable || !x.has_position || !x.has_heading ||
+        t - x.position_t > cfg_.position_age_s) {
+      continue;
+    }
+    const double dn = x.north_m - p.north_m, de = x.east_m - p.east_m;
+    const double look = std::atan2(de, dn);
+    if (std::fabs(Wrap(look - p.look_rad)) > 0.5 * cfg_.fov_deg * kDeg) continue;
+    const double slant = std::hypot(std::hypot(dn, de), p.alt_m);
+    if (slant < 0.7 * cfg_.capture_range_m || slant > 1.1 * cfg_.capture_range_m) continue;
+    for (Pose f : needed(x)) {
+      if (std::fabs(Wrap(x.heading_rad - look - FlankRel(f))) <= tol) {
+        p.gain += fresh(x);
+        ++p.also_sees;
+      }
+    }
+  }
+  // Flight time: up to transit height, across, down (or straight, when close).
+  const double dist = std::hypot(p.north_m - drone.north_m, p.east_m - drone.east_m);
+  double time = cfg_.settle_s;
+  double risk = 0;
+  if (dist > cfg_.descend_radius_m) {
+    const double high = std::max(cfg_.transit_alt_m, p.alt_m);
+    time += std::fabs(high - drone.alt_m) / cfg_.vertical_speed_mps +
+            dist / cfg_.transit_speed_mps + std::fabs(high - p.alt_m) / cfg_.vertical_speed_mps;
+    // The path's risk, sampled every 3 m at transit height (seconds of exposure).
+    const int steps = static_cast<int>(dist / 3.0) + 1;
+    for (int i = 1; i <= steps; ++i) {
+      const double f = static_cast<double>(i) / steps;
+      risk += RiskAt(roster, species, drone.north_m + f * (p.north_m - drone.north_m),
+                     drone.east_m + f * (p.east_m - drone.east_m), high) *
+              (dist / steps) / cfg_.transit_speed_mps;
+    }
+  } else {
+    time += std::fabs(p.alt_m - drone.alt_m) / cfg_.vertical_speed_mps + dist / cfg_.near_speed_mps;
+  }
+  risk += RiskAt(roster, species, p.north_m, p.east_m, p.alt_m) * cfg_.dwell_s;
+  p.risk = risk;
+  p.cost_s = time + cfg_.risk_weight_s * risk;
+  return p;
+}
+
+std::optional<HerdPlan> HerdPlanner::Plan(const HerdRoster& roster, const SpeciesOfEntry& species,
+                                          const NeededFlanks& needed, const DronePose& drone,
+                                          double t) const {
+  std::optional<HerdPlan> best;
+  for (const RosterEntry& r : roster.entries()) {
+    if (r.state != RosterState::kAvailable || !r.has_position || !r.has_heading ||
+        t - r.position_t > cfg_.position_age_s) {
+      continue;
+    }
+    for (Pose f : needed(r)) {
+      std::optional<HerdPlan> p = Score(Viewpoint(r, f), roster, species, needed, drone, t);
+      if (p && (!best || p->score() > best->score())) best = p;
+    }
+  }
+  return best;
+}
+
+std::optional<HerdPlan> HerdPlanner::Rescore(const HerdPlan& plan, const HerdRoster& roster,
+                                             const SpeciesOfEntry& species,
+                                             const NeededFlanks& needed, const DronePose& drone,
+                                             double t) const {
+  const RosterEntry* r = roster.Find(plan.individual);
+  if (!r || r->state != RosterState::kAvailable || !r->has_position || !r->has_heading) {
+    return std::nullopt;
+  }
+  const std::vector<Pose> want = needed(*r);
+  if (std::find(want.begin(), want.end(), plan.flank) == want.end()) return std::nullopt;
+  return Score(Viewpoint(*r, plan.flank), roster, species, needed, drone, t);
+}
+
+bool HerdPlanner::Arrived(const HerdPlan& plan, const DronePose& drone) const {
+  return std::hypot(plan.north_m - drone.north_m, plan.east_m - drone.east_m) <=
+             cfg_.arrive_radius_m &&
+         std::fabs(plan.alt_m - drone.alt_m) <= 1.5;
+}
+
+Command HerdPlanner::Steer(const HerdPlan& plan, const HerdRoster& roster,
+                           const SpeciesOfEntry& species, const DronePose& drone,
+                           double max_speed_mps) const {
+  const double dn = plan.north_m - drone.north_m, de = plan.east_m - drone.east_m;
+  const double dist = std::hypot(dn, de);
+  const bool far = dist > cfg_.descend_radius_m;
+  double want_alt = far ? std::max(cfg_.transit_alt_m, plan.alt_m) : plan.alt_m;
+  const double share = ClosestShare(roster, species, drone.north_m, drone.east_m, drone.alt_m);
+  double speed =
+      std::min({far ? cfg_.transit_speed_mps : cfg_.near_speed_mps, 0.6 * dist, max_speed_mps});
+  if (share < 1.5) speed = std::min(speed, cfg_.near_speed_mps);
+  double vn = dist > 1e-6 ? speed * dn / dist : 0, ve = dist > 1e-6 ? speed * de / dist : 0;
+  // Still low on the way: climb before entering anyone's FID.
+  if (far && drone.alt_m < want_alt - 1) {
+    const double ahead = 2.0;  // s
+    const double n2 = drone.north_m + vn * ahead, e2 = drone.east_m + ve * ahead;
+    const double a2 = drone.alt_m + cfg_.vertical_speed_mps * ahead;
+    const double share2 = ClosestShare(roster, species, n2, e2, a2);
+    if (share2 < 1.0 && share2 < share) vn = ve = 0;
+  }
+  // Inside an animal's FID: away from it and up, never down.
+  for (const RosterEntry& r : roster.entries()) {
+    if (!r.has_position) continue;
+    const SpeciesProfile& s = species(r);
+    const double fid = s.flight_initiation_m * cfg_.fid_margin;
+    const double d = DisturbanceDistance(r, s, drone.north_m, drone.east_m, drone.alt_m);
+    if (fid <= 0 || d >= fid * cfg_.min_fid_share) continue;
+    const double an = drone.north_m - r.north_m, ae = drone.east_m - r.east_m;
+    const double h = std::max(std::hypot(an, ae), 0.1);
+    const double push = cfg_.near_speed_mps * (1 - d / (fid * cfg_.min_fid_share)) * 2;
+    vn += push * an / h;
+    ve += push * ae / h;
+    want_alt = std::max(want_alt, drone.alt_m + 2);
+  }
+  // Never down while inside the share of a FID a viewpoint may have.
+  if (share < cfg_.min_fid_share) want_alt = std::max(want_alt, drone.alt_m);
+  const double vh = std::hypot(vn, ve);
+  if (vh > max_speed_mps) {
+    vn *= max_speed_mps / vh;
+    ve *= max_speed_mps / vh;
+  }
+  const double up =
+      std::clamp(0.8 * (want_alt - drone.alt_m), -cfg_.vertical_speed_mps, cfg_.vertical_speed_mps);
+  Command c;
+  const double cy = std::cos(drone.yaw_rad), sy = std::sin(drone.yaw_rad);
+  c.forward = static_cast<float>(vn * cy + ve * sy);
+  c.lateral = static_cast<float>(-vn * sy + ve * cy);
+  c.vertical = static_cast<float>(-up);  // +down
+  const RosterEntry* a = roster.Find(plan.individual);
+  const double look =
+      a ? std::atan2(a->east_m - drone.east_m, a->north_m - drone.north_m) : plan.look_rad;
+  c.yaw_rate = static_cast<float>(1.2 * Wrap(look - drone.yaw_rad));
+  return c;
+}
+
+}  // namespace doac

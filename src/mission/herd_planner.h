@@ -1,0 +1,134 @@
+// The herd planner: which (individual, flank) to fly to next, from where,
+// and how to get there without disturbing anyone.
+//
+// A flank is seen broadside from a viewpoint on the line through the animal
+// at right angles to its heading, capture_range_m away (slant), at the
+// height that gives the camera view_depression_deg. Each candidate viewpoint
+// is scored by expected gain over cost:
+//
+//   gain  = the needed flanks it sees: its own, plus every other rostered
+//           animal in the camera's view from there whose estimated heading
+//           shows a needed flank within flank_tolerance_deg at a usable
+//           range; each weighted down by the age of its heading estimate
+//   cost  = flight time there (climb to transit_alt_m, fly, descend) plus
+//           settle_s, plus risk_weight_s x the disturbance risk
+//   risk  = for every rostered animal, sum of (1 - d/FID)^2 over the path's
+//           samples and the viewpoint, d = hypot(horizontal distance,
+//           altitude_weight x height above the animal) and FID its
+//           species' flight_initiation_m x fid_margin
+//
+// A viewpoint whose disturbance distance to any animal is below
+// min_fid_share of that FID is not considered at all. Positions are in the
+// roster's local frame (north, east metres).
+//
+//   HerdPlanner p(HerdConfigFromConfig(cfg));
+//   std::optional<HerdPlan> plan = p.Plan(roster, species_of, drone, now);
+//   Command c = p.Steer(*plan, roster, species_of, drone, max_speed);
+#ifndef DOAC_MISSION_HERD_PLANNER_H_
+#define DOAC_MISSION_HERD_PLANNER_H_
+
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "core/config.h"
+#include "core/types.h"
+#include "mission/herd_roster.h"
+#include "mission/species.h"
+
+namespace doac {
+
+// Section mission.herd. SI units.
+struct HerdConfig {
+  bool enabled = true;                // plan the herd (needs GPS telemetry); false: one by one
+  double capture_range_m = 18.5;      // slant distance from a viewpoint to its animal
+  double view_depression_deg = 30;    // camera depression at the viewpoint
+  double transit_alt_m = 20;          // height between viewpoints
+  double descend_radius_m = 10;       // start descending this far from the viewpoint
+  double arrive_radius_m = 2.5;       // at the viewpoint within this (horizontal)
+  double transit_speed_mps = 3.0;     // far from every animal
+  double near_speed_mps = 1.0;        // inside 1.5 x an animal's FID
+  double vertical_speed_mps = 1.5;    // climb and descent
+  double settle_s = 4;                // added to every plan's flight time
+  double dwell_s = 12;                // wait at a viewpoint this long for the flank, then replan
+  double replan_s = 3;                // re-score the plan this often while flying
+  double switch_gain = 1.3;           // a new plan must beat the current one by this factor
+  double altitude_weight = 1.5;       // height above an animal counts this much in d
+  double fid_margin = 1.0;            // FID used = species flight_initiation_m x this
+  double min_fid_share = 0.8;         // refuse viewpoints with d below this share of the FID
+  double risk_weight_s = 60;          // seconds of cost per unit of risk
+  double flank_tolerance_deg = 22.5;  // another animal's flank counts within this
+  double heading_age_s = 20;          // heading weight e^(-age / heading_age_s)
+  double position_age_s = 45;         // positions older than this are not planned on
+  double fov_deg = 24;                // viewing cone for other animals at the viewpoint
+  double max_overlap_frac = 0.15;     // opportunistic capture: overlap with another box at most
+};
+HerdConfig HerdConfigFromConfig(const Json& config);
+
+struct HerdPlan {
+  int individual = -1;  // roster id
+  Pose flank = Pose::kLeft;
+  double north_m = 0, east_m = 0, alt_m = 0;  // viewpoint
+  double look_rad = 0;                        // bearing from the viewpoint to the animal
+  double gain = 0, cost_s = 0, risk = 0;
+  int also_sees = 0;  // other needed flanks from there
+  double score() const { return cost_s > 0 ? gain / cost_s : 0; }
+};
+
+// The drone in the roster's frame.
+struct DronePose {
+  double north_m = 0, east_m = 0, alt_m = 0;
+  double yaw_rad = 0;
+};
+
+// What the planner needs of the mission: the species of a roster entry and
+// the flanks it still needs.
+using SpeciesOfEntry = std::function<const SpeciesProfile&(const RosterEntry&)>;
+using NeededFlanks = std::function<std::vector<Pose>(const RosterEntry&)>;
+
+class HerdPlanner {
+ public:
+  explicit HerdPlanner(const HerdConfig& cfg) : cfg_(cfg) {}
+
+  // The best plan now, or nullopt when no available individual with a
+  // position, a heading and a needed flank can be reached safely.
+  std::optional<HerdPlan> Plan(const HerdRoster& roster, const SpeciesOfEntry& species,
+                               const NeededFlanks& needed, const DronePose& drone, double t) const;
+  // The same plan re-scored from where the drone is now (its animal may have
+  // moved or turned); nullopt when it is no longer possible.
+  std::optional<HerdPlan> Rescore(const HerdPlan& plan, const HerdRoster& roster,
+                                  const SpeciesOfEntry& species, const NeededFlanks& needed,
+                                  const DronePose& drone, double t) const;
+
+  // The body-frame command that flies toward `plan`'s viewpoint: high
+  // between viewpoints, slower near animals, pushed up and away from any
+  // animal whose disturbance distance is inside its FID, yawing toward the
+  // animal. Horizontal speed at most max_speed_mps.
+  Command Steer(const HerdPlan& plan, const HerdRoster& roster, const SpeciesOfEntry& species,
+                const DronePose& drone, double max_speed_mps) const;
+  // True when the drone is at the viewpoint (horizontal and height).
+  bool Arrived(const HerdPlan& plan, const DronePose& drone) const;
+
+  // Disturbance distance from a drone at (n, e, alt) to `r` (see above).
+  double DisturbanceDistance(const RosterEntry& r, const SpeciesProfile& s, double n, double e,
+                             double alt) const;
+  // Sum over rostered animals of (1 - d/FID)^2 where d < FID, at one point.
+  double RiskAt(const HerdRoster& roster, const SpeciesOfEntry& species, double n, double e,
+                double alt) const;
+  // The smallest d / FID over rostered animals at one point (large when none).
+  double ClosestShare(const HerdRoster& roster, const SpeciesOfEntry& species, double n, double e,
+                      double alt) const;
+  // The viewpoint of `flank` of `r` (north, east, alt and look bearing).
+  HerdPlan Viewpoint(const RosterEntry& r, Pose flank) const;
+
+  const HerdConfig& config() const { return cfg_; }
+
+ private:
+  std::optional<HerdPlan> Score(HerdPlan p, const HerdRoster& roster, const SpeciesOfEntry& species,
+                                const NeededFlanks& needed, const DronePose& drone, double t) const;
+  HerdConfig cfg_;
+};
+
+}  // namespace doac
+
+#endif  // DOAC_MISSION_HERD_PLANNER_H_

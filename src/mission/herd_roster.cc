@@ -1,0 +1,254 @@
+#include "mission/herd_roster.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "mission/tracked_scene.h"
+
+namespace doac {
+namespace {
+
+constexpr double kEarthRadiusM = 6371008.8;
+constexpr double kDeg = M_PI / 180.0;
+
+double Wrap(double a) { return std::remainder(a, 2 * M_PI); }
+
+}  // namespace
+
+RosterConfig RosterConfigFromConfig(const Json& config) {
+  const Json& s = GetSection(GetSection(config, "mission", ""), "roster", "mission");
+  const std::string w = "mission.roster";
+  RosterConfig c;
+  c.assoc_radius_m = GetNumber(s, "assoc_radius_m", c.assoc_radius_m, w);
+  c.assoc_speed_mps = GetNumber(s, "assoc_speed_mps", c.assoc_speed_mps, w);
+  c.max_assoc_gap_s = GetNumber(s, "max_assoc_gap_s", c.max_assoc_gap_s, w);
+  c.size_tolerance = GetNumber(s, "size_tolerance", c.size_tolerance, w);
+  c.cooldown_s = GetNumber(s, "cooldown_s", c.cooldown_s, w);
+  c.position_smoothing = GetNumber(s, "position_smoothing", c.position_smoothing, w);
+  for (double v :
+       {c.assoc_radius_m, c.assoc_speed_mps, c.max_assoc_gap_s, c.size_tolerance, c.cooldown_s}) {
+    if (!(v >= 0) || !std::isfinite(v)) {
+      throw Error(w + ": distances, speeds and times must be finite and not negative");
+    }
+  }
+  if (!(c.position_smoothing > 0 && c.position_smoothing <= 1)) {
+    throw Error(w + ".position_smoothing: must be in (0, 1]");
+  }
+  return c;
+}
+
+const char* RosterStateName(RosterState s) {
+  switch (s) {
+    case RosterState::kAvailable:
+      return "available";
+    case RosterState::kCoolingDown:
+      return "cooling_down";
+    case RosterState::kDone:
+      return "done";
+  }
+  return "?";
+}
+
+HerdRoster::HerdRoster(const RosterConfig& cfg, const CameraConfig& camera,
+                       const PositionErrors& errors)
+    : cfg_(cfg), camera_(camera), errors_(errors) {}
+
+void HerdRoster::ToLocal(double lat, double lon, double* n, double* e) const {
+  *n = (lat - origin_lat_) * kDeg * kEarthRadiusM;
+  *e = (lon - origin_lon_) * kDeg * kEarthRadiusM * std::cos(origin_lat_ * kDeg);
+}
+
+bool HerdRoster::DronePosition(const Telemetry& tel, double* north_m, double* east_m) const {
+  if (!has_origin_ || !tel.has_gps) return false;
+  ToLocal(tel.lat_deg, tel.lon_deg, north_m, east_m);
+  return true;
+}
+
+RosterEntry* HerdRoster::Mutable(int id) {
+  if (id < 1 || id > static_cast<int>(entries_.size())) return nullptr;
+  return &entries_[id - 1];
+}
+
+const RosterEntry* HerdRoster::Find(int id) const {
+  if (id < 1 || id > static_cast<int>(entries_.size())) return nullptr;
+  return &entries_[id - 1];
+}
+
+int HerdRoster::IdOf(int track_id) const {
+  const auto it = by_track_.find(track_id);
+  return it == by_track_.end() ? -1 : it->second;
+}
+
+RosterEntry* HerdRoster::Reassociate(int cls, bool has_pos, double n, double e, double height,
+                                     double t) {
+  if (!has_pos) return nullptr;
+  RosterEntry* best = nullptr;
+  double best_d = 1e18;
+  for (RosterEntry& r : entries_) {
+    if (r.last_seen_t >= t || r.cls != cls || !r.has_position) continue;  // seen this frame
+    const double gap = t - r.last_seen_t;
+    if (gap > cfg_.max_assoc_gap_s) continue;
+    if (height > 0 && r.height_m > 0 &&
+        std::fabs(height - r.height_m) > cfg_.size_tolerance * std::max(height, r.height_m)) {
+      continue;
+    }
+    const double d = std::hypot(n - r.north_m, e - r.east_m);
+    if (d > cfg_.assoc_radius_m + cfg_.assoc_speed_mps * std::max(0.0, gap)) continue;
+    if (d < best_d) {
+      best_d = d;
+      best = &r;
+    }
+  }
+  return best;
+}
+
+void HerdRoster::Update(const TrackedScene& scene, double t) {
+  const FrameInput& f = scene.frame();
+  const std::optional<Telemetry>& tel = f.telemetry;
+  // Tracks gone from the tracker leave their entries out of sight.
+  for (RosterEntry& r : entries_) {
+    if (r.track_id >= 0 && !scene.Find(r.track_id)) {
+      r.track_id = -1;
+      ++version_;
+    }
+    if (r.state == RosterState::kCoolingDown && t >= r.cooldown_until) {
+      r.state = RosterState::kAvailable;
+      ++version_;
+    }
+  }
+  for (const Track& tr : scene.tracks()) {
+    if (!tr.confirmed() || !tr.updated()) continue;
+    // Where it stands, from this frame's box.
+    std::optional<GroundFix> fix;
+    if (tel) fix = LocateOnGround(tr.det.box, f.width, f.height, camera_, *tel, errors_);
+    if (fix && !has_origin_) {
+      has_origin_ = true;
+      origin_lat_ = fix->lat_deg;
+      origin_lon_ = fix->lon_deg;
+    }
+    double n = 0, e = 0;
+    if (fix) ToLocal(fix->lat_deg, fix->lon_deg, &n, &e);
+    const double range = scene.Range(tr);
+    const double height =
+        std::isfinite(range) && range > 0 ? tr.det.box.h() * range / scene.focal_px() : 0;
+
+    RosterEntry* r = Mutable(IdOf(tr.id));
+    if (!r) {
+      r = Reassociate(tr.det.cls, fix.has_value(), n, e, height, t);
+      if (!r) {
+        RosterEntry fresh;
+        fresh.id = static_cast<int>(entries_.size()) + 1;
+        fresh.cls = tr.det.cls;
+        fresh.first_seen_t = t;
+        entries_.push_back(fresh);
+        r = &entries_.back();
+      }
+      r->track_ids.push_back(tr.id);
+      by_track_[tr.id] = r->id;
+    }
+    r->track_id = tr.id;
+    r->last_seen_t = t;
+    if (height > 0) r->height_m = r->height_m > 0 ? 0.8 * r->height_m + 0.2 * height : height;
+    if (fix) {
+      const double a = r->has_position ? cfg_.position_smoothing : 1.0;
+      r->north_m += a * (n - r->north_m);
+      r->east_m += a * (e - r->east_m);
+      r->lat_deg = origin_lat_ + r->north_m / kEarthRadiusM / kDeg;
+      r->lon_deg = origin_lon_ + r->east_m / (kEarthRadiusM * std::cos(origin_lat_ * kDeg)) / kDeg;
+      r->uncertainty_m = fix->uncertainty_m;
+      r->has_position = true;
+      r->position_t = t;
+    }
+    // Heading: the fused pose is the animal's heading relative to the line
+    // of sight (front: facing the camera, left: its left flank toward it).
+    const PoseFusion* pf = scene.Fusion(tr.id);
+    if (tel && pf && pf->count() >= scene.pose_config().min_obs) {
+      const Pose p = pf->best();
+      if (pf->probs()[static_cast<int>(p)] >= 0.5) {
+        const double los = tel->yaw_rad + scene.Bearing(tr);
+        r->heading_rad = Wrap(los + M_PI + static_cast<int>(p) * M_PI / 4);
+        r->has_heading = true;
+      }
+    }
+    ++version_;
+  }
+}
+
+void HerdRoster::Captured(int id, Pose flank, double quality, double t) {
+  RosterEntry* r = Mutable(id);
+  if (!r) return;
+  FlankRecord& f = r->flanks[flank];
+  if (f.frames == 0) f.first_t = t;
+  ++f.frames;
+  f.best_quality = std::max(f.best_quality, quality);
+  ++version_;
+}
+
+void HerdRoster::CoolDown(int id, double t) {
+  RosterEntry* r = Mutable(id);
+  if (!r || r->state == RosterState::kDone) return;
+  r->state = RosterState::kCoolingDown;
+  r->cooldown_until = std::max(r->cooldown_until, t + cfg_.cooldown_s);
+  ++version_;
+}
+
+void HerdRoster::MarkDone(int id) {
+  RosterEntry* r = Mutable(id);
+  if (!r || r->state == RosterState::kDone) return;
+  r->state = RosterState::kDone;
+  ++version_;
+}
+
+void HerdRoster::SetTarget(int id) {
+  for (RosterEntry& r : entries_) {
+    const bool want = r.id == id;
+    if (r.target != want) {
+      r.target = want;
+      ++version_;
+    }
+  }
+}
+
+int HerdRoster::Insert(RosterEntry e) {
+  e.id = static_cast<int>(entries_.size()) + 1;
+  e.track_id = -1;
+  entries_.push_back(e);
+  ++version_;
+  return e.id;
+}
+
+Json HerdRoster::ToJson() const {
+  Json list = Json::array();
+  for (const RosterEntry& r : entries_) {
+    Json flanks = Json::object();
+    for (const auto& [pose, fr] : r.flanks) {
+      flanks[PoseName(pose)] = {
+          {"frames", fr.frames}, {"best_quality", fr.best_quality}, {"first_s", fr.first_t}};
+    }
+    Json j = {{"id", r.id},
+              {"class", r.cls},
+              {"track_ids", r.track_ids},
+              {"state", RosterStateName(r.state)},
+              {"flanks", flanks},
+              {"first_seen_s", r.first_seen_t},
+              {"last_seen_s", r.last_seen_t},
+              {"in_sight", r.track_id >= 0},
+              {"target", r.target}};
+    j["position"] = r.has_position ? Json{{"north_m", r.north_m},
+                                          {"east_m", r.east_m},
+                                          {"lat_deg", r.lat_deg},
+                                          {"lon_deg", r.lon_deg},
+                                          {"uncertainty_m", r.uncertainty_m}}
+                                   : Json();
+    j["heading_deg"] =
+        r.has_heading ? Json(std::fmod(r.heading_rad / kDeg + 360.0, 360.0)) : Json();
+    if (r.state == RosterState::kCoolingDown) j["cooldown_until_s"] = r.cooldown_until;
+    list.push_back(j);
+  }
+  Json out = {{"individuals", list}};
+  out["origin"] = has_origin_ ? Json{{"lat_deg", origin_lat_}, {"lon_deg", origin_lon_}} : Json();
+  return out;
+}
+
+}  // namespace doac

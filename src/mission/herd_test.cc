@@ -1,0 +1,274 @@
+// The herd survey: roster, opportunistic capture, planner, back-off.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "mission/herd_planner.h"
+#include "mission/herd_roster.h"
+#include "mission/orbit_controller.h"
+#include "mission/test_util.h"
+#include "mission/tracked_scene.h"
+
+namespace doac {
+namespace {
+
+using testing::BoxAt;
+using testing::Det;
+using testing::Frame;
+
+// A drone standing still 12 m up, looking north, pitched down 30 degrees.
+Telemetry StillDrone(double t) {
+  Telemetry tel;
+  tel.t = t;
+  tel.has_gps = true;
+  tel.lat_deg = 0.29;
+  tel.lon_deg = 36.90;
+  tel.alt_rel_m = 12;
+  tel.has_local = true;  // velocities zero: the camera did not move
+  tel.yaw_rad = 0;
+  tel.gimbal_pitch_deg = -30;
+  return tel;
+}
+
+FrameInput TelFrame(int64_t idx, std::vector<Detection> dets) {
+  FrameInput f = Frame(idx, std::move(dets));
+  f.telemetry = StillDrone(f.t);
+  return f;
+}
+
+TEST(HerdRoster, KeepsAnIndividualAcrossATrackLoss) {
+  const Json cfg = Json::object();
+  TrackedScene scene(cfg);
+  HerdRoster roster(RosterConfig{}, CameraFromConfig(cfg), PositionErrors{});
+  const Detection zebra = Det(BoxAt(1920, 1500, 400, 250), Pose::kLeft);
+  int64_t idx = 1;
+  auto step = [&](std::vector<Detection> dets) {
+    const FrameInput f = TelFrame(idx++, std::move(dets));
+    scene.Update(f, Command());
+    roster.Update(scene, f.t);
+  };
+  for (int i = 0; i < 20; ++i) step({zebra});
+  ASSERT_EQ(roster.entries().size(), 1u);
+  const int first_track = roster.entries()[0].track_ids[0];
+  ASSERT_TRUE(roster.entries()[0].has_position);
+  ASSERT_TRUE(roster.entries()[0].has_heading);
+  roster.Captured(1, Pose::kLeft, 0.8, 0.5);
+  // Hidden long enough for the tracker to drop the track.
+  for (int i = 0; i < 60; ++i) step({});
+  EXPECT_EQ(scene.Find(first_track), nullptr);
+  EXPECT_FALSE(roster.entries()[0].track_id >= 0);
+  // Back where it was: a new track, the same individual, its flank kept.
+  for (int i = 0; i < 10; ++i) step({zebra});
+  ASSERT_EQ(roster.entries().size(), 1u);
+  const RosterEntry& r = roster.entries()[0];
+  EXPECT_EQ(r.track_ids.size(), 2u);
+  EXPECT_NE(r.track_ids[1], first_track);
+  EXPECT_EQ(roster.IdOf(r.track_ids[1]), 1);
+  EXPECT_TRUE(r.HasFlank(Pose::kLeft));
+  // Another animal far from it is somebody else.
+  for (int i = 0; i < 10; ++i) step({zebra, Det(BoxAt(500, 900, 300, 200), Pose::kRight)});
+  EXPECT_EQ(roster.entries().size(), 2u);
+  const Json j = roster.ToJson();
+  ASSERT_EQ(j["individuals"].size(), 2u);
+  EXPECT_EQ(j["individuals"][0]["flanks"]["left"]["frames"], 1);
+  EXPECT_TRUE(j["individuals"][0]["position"].is_object());
+}
+
+TEST(HerdRoster, NoPositionWithoutTelemetry) {
+  const Json cfg = Json::object();
+  TrackedScene scene(cfg);
+  HerdRoster roster(RosterConfig{}, CameraFromConfig(cfg), PositionErrors{});
+  int64_t idx = 1;
+  auto step = [&](std::vector<Detection> dets) {
+    const FrameInput f = Frame(idx++, std::move(dets));
+    scene.Update(f, Command());
+    roster.Update(scene, f.t);
+  };
+  const Detection zebra = Det(BoxAt(1920, 1500, 400, 250), Pose::kLeft);
+  for (int i = 0; i < 10; ++i) step({zebra});
+  for (int i = 0; i < 60; ++i) step({});
+  for (int i = 0; i < 10; ++i) step({zebra});
+  // Without a ground position a re-found track cannot be tied: two entries.
+  EXPECT_EQ(roster.entries().size(), 2u);
+  EXPECT_FALSE(roster.entries()[0].has_position);
+}
+
+TEST(Opportunistic, ANonTargetAnimalIsCapturedWhenItQualifies) {
+  // Two zebras side by side, both showing their left flank at capture size.
+  // The larger is the target; the other must be captured too, marked as
+  // not the target.
+  OrbitController c(Json::object());
+  const Detection big = Det(BoxAt(1000, 1080, 900, 700), Pose::kLeft);
+  const Detection other = Det(BoxAt(2900, 1080, 800, 650), Pose::kLeft);
+  int target_caps = 0, other_caps = 0, other_track = -1;
+  for (int i = 1; i <= 40; ++i) {
+    const ControlOutput o = c.Step(Frame(i, {big, other}));
+    if (o.capture) {
+      EXPECT_TRUE(o.capture->target);
+      ++target_caps;
+    }
+    for (const CaptureDecision& d : o.also_captured) {
+      EXPECT_FALSE(d.target);
+      EXPECT_GE(d.individual, 1);
+      EXPECT_EQ(d.pose, Pose::kLeft);
+      EXPECT_NE(d.track_id, c.target_id());
+      other_track = d.track_id;
+      ++other_caps;
+    }
+  }
+  EXPECT_GE(target_caps, 1);
+  EXPECT_GE(other_caps, 1);
+  // A burst per flank, like the target's: no more than flank_frames.
+  EXPECT_LE(other_caps, 5);
+  EXPECT_GE(other_track, 0);
+}
+
+TEST(Opportunistic, OverlappedAnimalsAreNotCaptured) {
+  OrbitController c(Json::object());
+  const Detection big = Det(BoxAt(1400, 1080, 1000, 700), Pose::kLeft);
+  const Detection behind = Det(BoxAt(2100, 1080, 800, 650), Pose::kLeft);  // half covered
+  int other_caps = 0;
+  for (int i = 1; i <= 40; ++i) {
+    const ControlOutput o = c.Step(Frame(i, {big, behind}));
+    other_caps += static_cast<int>(o.also_captured.size());
+  }
+  EXPECT_EQ(other_caps, 0);
+}
+
+// A known herd in a row west to east, all heading east.
+struct Herd {
+  HerdRoster roster{RosterConfig{}, CameraConfig{}, PositionErrors{}};
+  SpeciesProfile zebra;
+  Herd() {
+    zebra.name = "zebra";
+    zebra.flight_initiation_m = 20;
+    zebra.flanks = {Pose::kLeft, Pose::kRight};
+    for (int i = 0; i < 6; ++i) {
+      RosterEntry e;
+      e.has_position = e.has_heading = true;
+      e.north_m = (i % 2) * 2.0;
+      e.east_m = -12.5 + 5.0 * i;
+      e.heading_rad = M_PI / 2;
+      e.height_m = 1.4;
+      roster.Insert(e);
+    }
+  }
+  SpeciesOfEntry species() const {
+    return [this](const RosterEntry&) -> const SpeciesProfile& { return zebra; };
+  }
+  static NeededFlanks needed() {
+    return [](const RosterEntry&) { return std::vector<Pose>{Pose::kLeft}; };
+  }
+};
+
+TEST(HerdPlanner, APlannedPathKeepsEveryAnimalOutsideItsFlightInitiationDistance) {
+  Herd h;
+  HerdConfig cfg;
+  cfg.min_fid_share = 1.0;
+  HerdPlanner p(cfg);
+  // Low, south of the herd; every left flank is seen from the north.
+  DronePose d{-60, 0, 8, 0};
+  const std::optional<HerdPlan> plan = p.Plan(h.roster, h.species(), h.needed(), d, 0);
+  ASSERT_TRUE(plan);
+  EXPECT_GT(plan->north_m, 5);  // north of the herd
+  EXPECT_GE(p.ClosestShare(h.roster, h.species(), plan->north_m, plan->east_m, plan->alt_m), 1.0);
+  // Flying straight there at this height would cross the herd inside its FID.
+  double straight = 1e9;
+  for (double f = 0; f <= 1; f += 0.01) {
+    straight = std::min(
+        straight, p.ClosestShare(h.roster, h.species(), d.north_m + f * (plan->north_m - d.north_m),
+                                 d.east_m + f * (plan->east_m - d.east_m), 8));
+  }
+  ASSERT_LT(straight, 0.6);
+  // Fly the steering commands (a drone that does what it is told).
+  double worst = 1e9;
+  bool arrived = false;
+  const double dt = 0.1;
+  for (int i = 0; i < 3000 && !arrived; ++i) {
+    Command c = p.Steer(*plan, h.roster, h.species(), d, 3.0);
+    c.yaw_rate = std::clamp(c.yaw_rate, -0.5f, 0.5f);
+    const double cy = std::cos(d.yaw_rad), sy = std::sin(d.yaw_rad);
+    d.north_m += dt * (c.forward * cy - c.lateral * sy);
+    d.east_m += dt * (c.forward * sy + c.lateral * cy);
+    d.alt_m -= dt * c.vertical;
+    d.yaw_rad += dt * c.yaw_rate;
+    worst = std::min(worst, p.ClosestShare(h.roster, h.species(), d.north_m, d.east_m, d.alt_m));
+    arrived = p.Arrived(*plan, d);
+  }
+  EXPECT_TRUE(arrived);
+  EXPECT_GE(worst, 0.98);
+}
+
+TEST(HerdPlanner, PrefersAViewpointThatSeesMoreNeededFlanks) {
+  // Two zebras side by side facing east (their left flanks seen from one
+  // place north of them) and a lone one as far away on the other side.
+  Herd h;
+  HerdRoster roster{RosterConfig{}, CameraConfig{}, PositionErrors{}};
+  auto add = [&](double n, double e) {
+    RosterEntry r;
+    r.has_position = r.has_heading = true;
+    r.north_m = n;
+    r.east_m = e;
+    r.heading_rad = M_PI / 2;
+    r.height_m = 1.4;
+    return roster.Insert(r);
+  };
+  const int lone = add(0, -40);
+  add(0, 40);
+  add(2.5, 40.8);
+  HerdPlanner p(HerdConfig{});
+  const DronePose d{30, 0, 20, 0};
+  const std::optional<HerdPlan> plan = p.Plan(roster, h.species(), h.needed(), d, 0);
+  ASSERT_TRUE(plan);
+  EXPECT_NE(plan->individual, lone);
+  EXPECT_EQ(plan->also_sees, 1);
+  // Alone, the lone zebra's viewpoint is as good as the pair's minus the
+  // extra flank: the pair's wins on gain, not on distance.
+  const std::optional<HerdPlan> alone =
+      p.Rescore(HerdPlan{lone, Pose::kLeft}, roster, h.species(), h.needed(), d, 0);
+  ASSERT_TRUE(alone);
+  EXPECT_EQ(alone->also_sees, 0);
+  EXPECT_GT(plan->gain, alone->gain);
+}
+
+TEST(HerdBackOff, ClimbsRetreatsAndRestsTheAnimalsWhenTracksStartFleeing) {
+  // The drone reports standing still: image motion is the animals' own.
+  OrbitController c(ParseConfigText("mission: {ego_motion: telemetry}", "test"));
+  std::vector<float> x = {900, 1900, 2900};
+  float y = 1300;
+  auto frame = [&](int64_t i) {
+    std::vector<Detection> d;
+    for (float xi : x) d.push_back(Det(BoxAt(xi, y, 200, 120), Pose::kFront));
+    return TelFrame(i, d);
+  };
+  int64_t i = 1;
+  for (; i <= 20; ++i) {
+    const ControlOutput o = c.Step(frame(i));
+    ASSERT_FALSE(o.backoff) << "frame " << i;
+  }
+  ASSERT_EQ(c.roster().entries().size(), 3u);
+  // All three run away down the image at 3 body lengths per second.
+  int backoffs = 0;
+  ControlOutput trip;
+  for (int k = 0; k < 30; ++k, ++i) {
+    y += 600.f / 30;
+    const ControlOutput o = c.Step(frame(i));
+    if (o.backoff) {
+      ++backoffs;
+      trip = o;
+    }
+  }
+  ASSERT_EQ(backoffs, 1);
+  EXPECT_EQ(trip.state, MissionState::kHold);
+  EXPECT_LT(trip.cmd.vertical, 0);  // climbing (+down)
+  EXPECT_LT(trip.cmd.forward, 0);   // retreating
+  EXPECT_EQ(c.backoffs(), 1);
+  int resting = 0;
+  for (const RosterEntry& r : c.roster().entries()) {
+    resting += r.state == RosterState::kCoolingDown ? 1 : 0;
+  }
+  EXPECT_GE(resting, 2);
+}
+
+}  // namespace
+}  // namespace doac
