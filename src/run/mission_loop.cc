@@ -31,9 +31,8 @@ std::string Fixed(double v, int prec) {
 bool Set(const std::atomic<bool>* f) { return f && f->load(); }
 
 // roster.json: the controller's herd roster (mission/herd_roster.h), whole.
-void WriteRoster(const std::string& out_dir, const Controller& ctl) {
-  WriteFileAtomic((std::filesystem::path(out_dir) / "roster.json").string(),
-                  ctl.RosterJson().dump(1) + "\n");
+void WriteRoster(const std::string& out_dir, const Json& roster) {
+  WriteFileAtomic((std::filesystem::path(out_dir) / "roster.json").string(), roster.dump(1) + "\n");
 }
 
 // The files of one mission; none at all without out_dir.
@@ -124,6 +123,7 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
   Command held;  // the newest command, held between perceived frames
   bool finished = false;
   int64_t roster_version = -1;
+  Json roster_json;
   double roster_written_s = -1e9;
 
   // With a vehicle the failsafe supervisor decides first, every tick.
@@ -305,16 +305,16 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
           res.captures.push_back(c);
           for (MissionObserver* o : opts.observers) o->OnCapture(res.captures.back());
         }
-        // roster.json, rewritten (atomically) when it changed, at most once a
-        // second of the loop clock and at every capture.
-        if (!opts.out_dir.empty()) {
-          const int64_t v = ctl->RosterVersion();
-          if (v >= 0 && v != roster_version &&
-              (!decided.empty() || now - roster_written_s >= 1.0)) {
-            WriteRoster(opts.out_dir, *ctl);
-            roster_version = v;
-            roster_written_s = now;
-          }
+        // The roster, taken anew when it changed, at most once a second of
+        // the loop clock and at every capture: to roster.json (atomically)
+        // and to the observers (the live view's plan).
+        const int64_t v = ctl->RosterVersion();
+        if (v >= 0 && v != roster_version && (!decided.empty() || now - roster_written_s >= 1.0)) {
+          roster_json = ctl->RosterJson();
+          if (!opts.out_dir.empty()) WriteRoster(opts.out_dir, roster_json);
+          ev.roster = &roster_json;
+          roster_version = v;
+          roster_written_s = now;
         }
       }
       for (MissionObserver* o : opts.observers) o->OnFrame(ev);
@@ -366,7 +366,7 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
   if (!opts.out_dir.empty() && ctl->RosterVersion() >= 0 &&
       ctl->RosterVersion() != roster_version) {
     try {
-      WriteRoster(opts.out_dir, *ctl);
+      WriteRoster(opts.out_dir, ctl->RosterJson());
     } catch (const std::exception& e) {
       if (!(opts.hold_on_error && vehicle)) throw;
       opts.log(std::string("roster: ") + e.what());

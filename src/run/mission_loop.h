@@ -9,6 +9,7 @@
 //   events.csv   one row per frame the controller saw (run/events_log.h)
 //   captures/    one record per capture (run/capture_record.h + CaptureWriter)
 //   safety.csv   every tick the SafetyLimiter changed the command (with a vehicle)
+//   roster.json  the herd roster, for profiles that keep one (mission/herd_roster.h)
 //
 // Each tick: the source yields (maybe) a perceived frame; the controller
 // steps on it unless the mission is paused (operator abort, lost link) or
@@ -60,6 +61,10 @@ struct FrameEvent {
   // With a decision: loop clock from the arrival (available_s) of the
   // perceived frame behind it to its command; -1 without one.
   double perception_age_ms = -1;
+  // The herd roster (Controller::RosterJson), on the ticks it was taken
+  // anew: when it changed, at most once a second and at every capture
+  // (what roster.json holds); null on other ticks.
+  const Json* roster = nullptr;
 };
 
 // A capture as written.

@@ -43,6 +43,9 @@ struct LiveFrame {
   LiveLink link;
   int64_t frames_dropped = 0;  // frames the loop skipped so far
   double latency_ms = -1;      // frame arrival to command; < 0 unknown
+  // The herd roster when the mission loop took it anew this frame
+  // (FrameEvent::roster); null otherwise.
+  Json roster;
 };
 
 }  // namespace doac::ui

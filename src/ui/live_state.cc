@@ -60,6 +60,8 @@ void LiveState::PublishFrame(LiveFrame frame) {
   }
   const int track = frame.out.target_track;
   const double t = frame.t;
+  std::optional<Json> roster;
+  if (frame.roster.is_object()) roster = RosterOnPlan(frame.roster, plan_frame_);
   LiveFrame old;
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -84,6 +86,7 @@ void LiveState::PublishFrame(LiveFrame frame) {
       }
     }
     if (target) animals_[track] = Json{{"n", target->n}, {"e", target->e}, {"t", t}};
+    if (roster) roster_animals_ = std::move(*roster);
   }
   cv_.notify_all();
 }
@@ -207,11 +210,15 @@ Json LiveState::PlanJson() const {
   Json track = Json::array();
   for (const PlanPoint& p : track_) track.push_back({p.n, p.e});
   if (drone_) track.push_back({drone_->n, drone_->e});
-  Json animals = Json::array();
-  for (const auto& [id, a] : animals_) {
-    Json x = a;
-    x["track"] = id;
-    animals.push_back(x);
+  // The herd roster's individuals where the profile keeps one; else the
+  // target's estimated positions by track.
+  Json animals = roster_animals_;
+  if (animals.empty()) {
+    for (const auto& [id, a] : animals_) {
+      Json x = a;
+      x["track"] = id;
+      animals.push_back(x);
+    }
   }
   Json pins = Json::array();
   for (const Json& c : captures_) {

@@ -109,6 +109,7 @@ class LiveState {
   std::optional<PlanPoint> drone_;
   double drone_yaw_ = 0;
   std::map<int, Json> animals_;  // track id -> {n, e, t}
+  Json roster_animals_ = Json::array();  // RosterOnPlan of the newest roster
   std::vector<Json> captures_;
   std::map<std::string, std::string> files_;  // file name -> path
 };

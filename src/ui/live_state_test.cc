@@ -109,6 +109,38 @@ TEST(LiveState, TrackIsThinnedButKeepsItsExtent) {
   EXPECT_NEAR(plan["drone"]["n"].get<double>(), 500, 1e-9);
 }
 
+TEST(LiveState, ThePlanShowsEveryRosteredAnimalWithItsFlanks) {
+  LiveState live;
+  LiveFrame f = Frame(1, MissionState::kOrient, 0);
+  f.telemetry->has_gps = true;
+  f.telemetry->lat_deg = 0.29;
+  f.telemetry->lon_deg = 36.90;
+  live.PublishFrame(f);  // the plan's origin: local (0, 0) at this fix
+  LiveFrame g = Frame(2, MissionState::kOrient, 0);
+  g.telemetry = f.telemetry;
+  const double ten_m_north = 0.29 + 10.0 / 6371008.8 * 180.0 / M_PI;
+  g.roster = Json::parse(R"({"individuals": [
+      {"id": 1, "track_ids": [4], "in_sight": true, "state": "done", "target": false,
+       "flanks": {"left": {"frames": 3}, "right": {"frames": 2}}, "heading_deg": 90,
+       "position": {"lat_deg": )" +
+                         std::to_string(ten_m_north) + R"(, "lon_deg": 36.9}},
+      {"id": 2, "track_ids": [5], "in_sight": true, "state": "available", "position": null},
+      {"id": 3, "track_ids": [6, 9], "in_sight": false, "state": "cooling_down",
+       "flanks": {"left": {"frames": 1}}, "heading_deg": null,
+       "position": {"lat_deg": 0.29, "lon_deg": 36.9}}]})");
+  live.PublishFrame(g);
+  const Json plan = live.PlanJson();
+  ASSERT_EQ(plan["animals"].size(), 2u);  // the one without a position is left out
+  const Json& a = plan["animals"][0];
+  EXPECT_EQ(a["id"], 1);
+  EXPECT_EQ(a["track"], 4);
+  EXPECT_NEAR(a["n"].get<double>(), 10.0, 0.05);
+  EXPECT_EQ(a["state"], "done");
+  EXPECT_EQ(a["flanks"], Json::array({"left", "right"}));
+  EXPECT_EQ(plan["animals"][1]["track"], -1);  // out of sight
+  EXPECT_TRUE(plan["animals"][1]["heading_deg"].is_null());
+}
+
 TEST(LiveState, EstimatesTheTargetsPositionOnThePlan) {
   LiveState live;
   LiveFrame f = Frame(1, MissionState::kApproach, 10);

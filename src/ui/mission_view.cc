@@ -42,6 +42,7 @@ void MissionView::OnFrame(const FrameEvent& e) {
   } else {
     f.sent = f.out.cmd;  // replay: logged, not flown
   }
+  if (e.roster) f.roster = *e.roster;
   dropped_ += obs.dropped_before;
   f.frames_dropped = dropped_;
   f.latency_ms = e.latency_ms;

@@ -43,4 +43,39 @@ std::optional<PlanPoint> TargetOnPlan(const PlanPoint& drone, double yaw_rad, do
   return PlanPoint{drone.n + range_m * std::cos(a), drone.e + range_m * std::sin(a)};
 }
 
+Json RosterOnPlan(const Json& roster, const PlanFrame& frame) {
+  Json out = Json::array();
+  if (!roster.is_object() || !roster.contains("individuals") || !roster["individuals"].is_array()) {
+    return out;
+  }
+  for (const Json& r : roster["individuals"]) {
+    if (!r.is_object() || !r.contains("position") || !r["position"].is_object()) continue;
+    const Json& p = r["position"];
+    if (!p.contains("lat_deg") || !p["lat_deg"].is_number() || !p.contains("lon_deg") ||
+        !p["lon_deg"].is_number()) {
+      continue;
+    }
+    const auto at = frame.LocateGps(p["lat_deg"].get<double>(), p["lon_deg"].get<double>());
+    if (!at) continue;
+    Json a = PlanJson(*at);
+    a["id"] = r.value("id", -1);
+    const Json& tracks = r.contains("track_ids") ? r["track_ids"] : Json();
+    a["track"] = r.value("in_sight", false) && tracks.is_array() && !tracks.empty() &&
+                         tracks.back().is_number_integer()
+                     ? tracks.back()
+                     : Json(-1);
+    a["state"] = r.value("state", "");
+    Json flanks = Json::array();
+    if (r.contains("flanks") && r["flanks"].is_object()) {
+      for (auto it = r["flanks"].begin(); it != r["flanks"].end(); ++it) flanks.push_back(it.key());
+    }
+    a["flanks"] = flanks;
+    a["heading_deg"] =
+        r.contains("heading_deg") && r["heading_deg"].is_number() ? r["heading_deg"] : Json();
+    a["target"] = r.value("target", false);
+    out.push_back(a);
+  }
+  return out;
+}
+
 }  // namespace doac::ui

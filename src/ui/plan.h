@@ -39,6 +39,13 @@ std::optional<PlanPoint> TargetOnPlan(const PlanPoint& drone, double yaw_rad, do
 
 inline Json PlanJson(const PlanPoint& p) { return Json{{"n", p.n}, {"e", p.e}}; }
 
+// Every individual of a herd roster (roster.json, mission/herd_roster.h)
+// with a position, on the plan: [{n, e, id, track, state, flanks: [names],
+// heading_deg | null, target}]; track is the current track id or -1.
+// Individuals without a position, or before the plan has an origin, are
+// left out.
+Json RosterOnPlan(const Json& roster, const PlanFrame& frame);
+
 }  // namespace doac::ui
 
 #endif  // DOAC_UI_PLAN_H_

@@ -358,7 +358,19 @@ Json ReadMission(const Mission& m, const fs::path& page_dir, std::vector<Json>* 
     }
     pins.push_back(pin);
   }
-  j["plan"] = Json{{"track", track}, {"pins", pins}, {"animals", Json::array()}, {"drone", Json()}};
+  // The herd roster's individuals, where the mission wrote one.
+  Json animals = Json::array();
+  const fs::path roster_json = m.dir / "roster.json";
+  if (fs::is_regular_file(roster_json, ec)) {
+    Json roster;
+    try {
+      roster = Json::parse(ReadFile(roster_json.string()));
+    } catch (const std::exception& e) {
+      throw Error(roster_json.string() + ": not a roster (" + e.what() + ")");
+    }
+    animals = RosterOnPlan(roster, plan_frame);
+  }
+  j["plan"] = Json{{"track", track}, {"pins", pins}, {"animals", animals}, {"drone", Json()}};
 
   // Counts for the summary table.
   std::map<std::string, int> reasons;

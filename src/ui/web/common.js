@@ -122,7 +122,8 @@ function doacCaptureCard(c, imageUrl) {
 }
 
 // Draws the plan view: north up, metres. plan = {track: [[n, e], ...],
-// drone: {n, e, yaw} | null, animals: [{n, e, track}], pins: [{n, e, index,
+// drone: {n, e, yaw} | null, animals: [{n, e, track, id?, state?, flanks?,
+// heading_deg?, target?}], pins: [{n, e, index,
 // track, animal: {n, e}}]}. A scale bar and a north arrow are always drawn.
 function doacPlan(canvas, plan) {
   const dpr = window.devicePixelRatio || 1;
@@ -169,12 +170,26 @@ function doacPlan(canvas, plan) {
     track.forEach(([n, e], i) => (i ? g.lineTo(X(e), Y(n)) : g.moveTo(X(e), Y(n))));
     g.stroke();
   }
+  // Animals: the herd roster's individuals ({id, state, flanks, heading_deg,
+  // target}) where the mission keeps one, else the target's estimates.
   for (const a of plan.animals || []) {
-    g.fillStyle = '#f0c040';
-    g.beginPath(); g.arc(X(a.e), Y(a.n), 5, 0, 2 * Math.PI); g.fill();
+    const x = X(a.e), y = Y(a.n);
+    g.fillStyle = a.state === 'done' ? '#5fd07a' : a.state === 'cooling_down' ? '#8a8f8a'
+                                                                               : '#f0c040';
+    g.beginPath(); g.arc(x, y, a.target ? 7 : 5, 0, 2 * Math.PI); g.fill();
+    if (typeof a.heading_deg === 'number') {
+      const r = a.heading_deg * Math.PI / 180;
+      g.strokeStyle = g.fillStyle;
+      g.lineWidth = 2;
+      g.beginPath(); g.moveTo(x, y); g.lineTo(x + 12 * Math.sin(r), y - 12 * Math.cos(r)); g.stroke();
+    }
     g.fillStyle = '#e8e8e8';
     g.font = '11px sans-serif';
-    if (a.track >= 0) g.fillText('id' + a.track, X(a.e) + 7, Y(a.n) - 6);
+    let label = a.id !== undefined ? '#' + a.id : a.track >= 0 ? 'id' + a.track : '';
+    if (a.flanks && a.flanks.length) {
+      label += ' ' + a.flanks.map(f => f === 'left' ? 'L' : f === 'right' ? 'R' : f).join('');
+    }
+    if (label) g.fillText(label, x + 7, y - 6);
   }
   for (const p of plan.pins || []) {
     const x = X(p.e), y = Y(p.n);
