@@ -310,7 +310,7 @@ Schema Build() {
            "plan the whole herd; false: one animal at a time, largest first"));
   key(Num("mission.herd.capture_range_m", 18.5, Above(0, 1000), kM,
           "slant distance from a viewpoint to its animal"));
-  key(Num("mission.herd.view_depression_deg", 30, Above(0, 90), kDeg,
+  key(Num("mission.herd.view_depression_deg", 34, Above(0, 90), kDeg,
           "camera depression at a viewpoint (sets its height)"));
   key(Num("mission.herd.transit_alt_m", 20, Above(0, 10000), kM,
           "height between viewpoints (above every FID with altitude_weight)"));
@@ -331,7 +331,7 @@ Schema Build() {
           "height above an animal counts this much in the disturbance distance"));
   key(Num("mission.herd.fid_margin", 1.0, In(0, 100), "",
           "plans use species.<name>.flight_initiation_m times this"));
-  key(Num("mission.herd.min_fid_share", 0.8, In(0, 10), "",
+  key(Num("mission.herd.min_fid_share", 0.7, In(0, 10), "",
           "no viewpoint closer than this share of any animal's FID; inside it the drone is "
           "pushed up and away"));
   key(Num("mission.herd.risk_weight_s", 60, In(0, 1e6), kS,
@@ -340,10 +340,12 @@ Schema Build() {
           "another animal's needed flank counts toward a viewpoint's gain within this"));
   key(Num("mission.herd.heading_age_s", 20, Above(0, 86400), kS,
           "a heading seen this long ago counts e^-1 in the gain"));
-  key(Num("mission.herd.position_age_s", 45, Above(0, 86400), kS,
+  key(Num("mission.herd.position_age_s", 120, Above(0, 86400), kS,
           "positions older than this are not planned on"));
   key(Num("mission.herd.fov_deg", 24, In(0, 360), kDeg,
           "viewing cone in which a viewpoint sees other animals"));
+  key(Num("mission.herd.view_offset_deg", 12, In(0, 45), kDeg,
+          "each flank's viewpoint is also tried this far round the animal either way"));
   key(Num("mission.herd.max_overlap_frac", 0.15, In(0, 1), "",
           "opportunistic capture: at most this share of the box covered by another"));
 

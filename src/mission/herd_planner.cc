@@ -43,6 +43,7 @@ HerdConfig HerdConfigFromConfig(const Json& config) {
   num("heading_age_s", &c.heading_age_s);
   num("position_age_s", &c.position_age_s);
   num("fov_deg", &c.fov_deg);
+  num("view_offset_deg", &c.view_offset_deg);
   num("max_overlap_frac", &c.max_overlap_frac);
   for (double v : {c.capture_range_m, c.transit_alt_m, c.transit_speed_mps, c.near_speed_mps,
                    c.vertical_speed_mps, c.heading_age_s, c.position_age_s}) {
@@ -93,12 +94,13 @@ double HerdPlanner::ClosestShare(const HerdRoster& roster, const SpeciesOfEntry&
   return share;
 }
 
-HerdPlan HerdPlanner::Viewpoint(const RosterEntry& r, Pose flank) const {
+HerdPlan HerdPlanner::Viewpoint(const RosterEntry& r, Pose flank, double offset_rad) const {
   HerdPlan p;
   p.individual = r.id;
   p.flank = flank;
+  p.offset_rad = offset_rad;
   // Line of sight that shows `flank`: heading minus the flank's relative azimuth.
-  p.look_rad = Wrap(r.heading_rad - FlankRel(flank));
+  p.look_rad = Wrap(r.heading_rad - FlankRel(flank) + offset_rad);
   const double dep = cfg_.view_depression_deg * kDeg;
   const double horiz = cfg_.capture_range_m * std::cos(dep);
   p.north_m = r.north_m - horiz * std::cos(p.look_rad);
@@ -113,7 +115,7 @@ std::optional<HerdPlan> HerdPlanner::Score(HerdPlan p, const HerdRoster& roster,
                                            double t) const {
   const RosterEntry* a = roster.Find(p.individual);
   if (!a) return std::nullopt;
-  if (ClosestShare(roster, species, p.north_m, p.east_m, p.alt_m) < cfg_.min_fid_share) {
+  if (ClosestShare(roster, species, p.north_m, p.east_m, p.alt_m, t) < cfg_.min_fid_share) {
     return std::nullopt;
   }
   const double tol = cfg_.flank_tolerance_deg * kDeg;
@@ -174,8 +176,11 @@ std::optional<HerdPlan> HerdPlanner::Plan(const HerdRoster& roster, const Specie
       continue;
     }
     for (Pose f : needed(r)) {
-      std::optional<HerdPlan> p = Score(Viewpoint(r, f), roster, species, needed, drone, t);
-      if (p && (!best || p->score() > best->score())) best = p;
+      for (double off : {0.0, -cfg_.view_offset_deg, cfg_.view_offset_deg}) {
+        std::optional<HerdPlan> p =
+            Score(Viewpoint(r, f, off * kDeg), roster, species, needed, drone, t);
+        if (p && (!best || p->score() > best->score())) best = p;
+      }
     }
   }
   return best;
@@ -191,7 +196,7 @@ std::optional<HerdPlan> HerdPlanner::Rescore(const HerdPlan& plan, const HerdRos
   }
   const std::vector<Pose> want = needed(*r);
   if (std::find(want.begin(), want.end(), plan.flank) == want.end()) return std::nullopt;
-  return Score(Viewpoint(*r, plan.flank), roster, species, needed, drone, t);
+  return Score(Viewpoint(*r, plan.flank, plan.offset_rad), roster, species, needed, drone, t);
 }
 
 bool HerdPlanner::Arrived(const HerdPlan& plan, const DronePose& drone) const {

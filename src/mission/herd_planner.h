@@ -17,8 +17,10 @@
 //           altitude_weight x height above the animal) and FID its
 //           species' flight_initiation_m x fid_margin
 //
-// A viewpoint whose disturbance distance to any animal is below
-// min_fid_share of that FID is not considered at all. Positions are in the
+// A viewpoint whose disturbance distance to any animal seen within
+// position_age_s is below min_fid_share of that FID is not considered at
+// all. Each flank has three candidate viewpoints: on the broadside line and
+// view_offset_deg round either way (still inside the flank's tolerance). Positions are in the
 // roster's local frame (north, east metres).
 //
 //   HerdPlanner p(HerdConfigFromConfig(cfg));
@@ -42,7 +44,7 @@ namespace doac {
 struct HerdConfig {
   bool enabled = true;                // plan the herd (needs GPS telemetry); false: one by one
   double capture_range_m = 18.5;      // slant distance from a viewpoint to its animal
-  double view_depression_deg = 30;    // camera depression at the viewpoint
+  double view_depression_deg = 34;    // camera depression at the viewpoint
   double transit_alt_m = 20;          // height between viewpoints
   double descend_radius_m = 10;       // start descending this far from the viewpoint
   double arrive_radius_m = 2.5;       // at the viewpoint within this (horizontal)
@@ -116,10 +118,12 @@ class HerdPlanner {
   double RiskAt(const HerdRoster& roster, const SpeciesOfEntry& species, double n, double e,
                 double alt) const;
   // The smallest d / FID over rostered animals at one point (large when none).
+  // With t >= 0 only animals whose position is younger than position_age_s count.
   double ClosestShare(const HerdRoster& roster, const SpeciesOfEntry& species, double n, double e,
-                      double alt) const;
-  // The viewpoint of `flank` of `r` (north, east, alt and look bearing).
-  HerdPlan Viewpoint(const RosterEntry& r, Pose flank) const;
+                      double alt, double t = -1) const;
+  // The viewpoint of `flank` of `r` (north, east, alt and look bearing),
+  // turned by `offset_rad` around the animal off the broadside line.
+  HerdPlan Viewpoint(const RosterEntry& r, Pose flank, double offset_rad = 0) const;
 
   const HerdConfig& config() const { return cfg_; }
 

@@ -254,6 +254,7 @@ ControlOutput OrbitController::Decide(double t) {
   DronePose dp;
   if (HerdPose(&dp)) {
     HerdDecide(t, dp, &out);
+    if (getenv("DOAC_DEBUG_NOTES")) fprintf(stderr, "%.2f %s | %s | n=%.1f e=%.1f a=%.1f\n", t, StateName(out.state), out.note.c_str(), dp.north_m, dp.east_m, dp.alt_m);
     Opportunistic(t, &out);
     out.cmd = LimitCommand(out.cmd, cfg_);
     last_cmd_ = out.cmd;
@@ -471,10 +472,56 @@ void OrbitController::HerdDecide(double t, const DronePose& dp, ControlOutput* o
       const RosterEntry* r = roster_.Find(roster_.IdOf(o.id));
       return o.updated() && r && r->state == RosterState::kAvailable;
     });
+    // The nearest rostered animal not done, to look at from high up.
+    const RosterEntry* near = nullptr;
+    double near_d = 1e18;
+    for (const RosterEntry& r : roster_.entries()) {
+      if (r.state == RosterState::kDone || !r.has_position) continue;
+      const double d = std::hypot(r.north_m - dp.north_m, r.east_m - dp.east_m);
+      if (d < near_d) {
+        near_d = d;
+        near = &r;
+      }
+    }
     if (big) {
       out->state = MissionState::kOrient;
       out->cmd.yaw_rate = static_cast<float>(cfg_.yaw_gain * scene_.Bearing(*big));
       out->note = "assessing the herd";
+      if (getenv("DOAC_DEBUG_NOTES")) {
+        int avail = 0, pos = 0, head = 0, need = 0, safe = 0;
+        for (const RosterEntry& r : roster_.entries()) {
+          if (r.state != RosterState::kAvailable) continue;
+          ++avail;
+          if (!r.has_position || t - r.position_t > herd_cfg_.position_age_s) continue;
+          ++pos;
+          if (!r.has_heading) continue;
+          ++head;
+          for (Pose f : Needed(r, t)) {
+            ++need;
+            HerdPlan v = planner_.Viewpoint(r, f);
+            if (planner_.ClosestShare(roster_, species, v.north_m, v.east_m, v.alt_m) >= herd_cfg_.min_fid_share) ++safe;
+          }
+        }
+        out->note += " a" + std::to_string(avail) + " p" + std::to_string(pos) + " h" + std::to_string(head) + " n" + std::to_string(need) + " s" + std::to_string(safe);
+      }
+    } else if (near) {
+      // Back to where the herd was: from the transit height, far enough for
+      // the camera to see it (the view's centre line meets the ground there).
+      const double view = herd_cfg_.transit_alt_m /
+                          std::tan(std::max(0.2, -scene_.frame().telemetry->gimbal_pitch_deg *
+                                                     M_PI / 180));
+      const double look = std::atan2(near->east_m - dp.east_m, near->north_m - dp.north_m);
+      const double speed = std::clamp(0.3 * (near_d - view), -herd_cfg_.near_speed_mps,
+                                      herd_cfg_.transit_speed_mps);
+      const double turn = std::remainder(look - dp.yaw_rad, 2 * M_PI);
+      out->state = MissionState::kSearch;
+      out->cmd.forward = static_cast<float>(speed * std::cos(turn));
+      out->cmd.lateral = static_cast<float>(speed * std::sin(turn));
+      out->cmd.yaw_rate = static_cast<float>(cfg_.yaw_gain * turn);
+      if (dp.alt_m < herd_cfg_.transit_alt_m) {
+        out->cmd.vertical = -static_cast<float>(herd_cfg_.vertical_speed_mps);
+      }
+      out->note = "regroup: toward #" + std::to_string(near->id);
     } else {
       Search(out);
       if (dp.alt_m < herd_cfg_.transit_alt_m) {

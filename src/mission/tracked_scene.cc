@@ -38,6 +38,7 @@ void TrackedScene::UpdateEgo(const FrameInput& frame, const Command& last_cmd) {
     const double c = std::cos(t.yaw_rad), s = std::sin(t.yaw_rad);
     ego_.forward = static_cast<float>(t.vn * c + t.ve * s);
     ego_.lateral = static_cast<float>(-t.vn * s + t.ve * c);
+    ego_.vertical = static_cast<float>(t.vd);
     if (ego_source_ == EgoSource::kTelemetry && has_prev_yaw_ && frame.t > prev_t_) {
       ego_.yaw_rate =
           static_cast<float>(std::remainder(t.yaw_rad - prev_yaw_, 2 * M_PI) / (frame.t - prev_t_));
@@ -50,14 +51,21 @@ void TrackedScene::UpdateEgo(const FrameInput& frame, const Command& last_cmd) {
 
 CameraMotion TrackedScene::Camera() const {
   // Camera-motion compensation: yawing right or sliding right moves the
-  // scene left in the image; flying forward pushes it out from the centre.
-  return [this](const Track& tr, double dt) {
+  // scene left in the image; moving along the optical axis pushes it out
+  // from the centre. A camera pitched down by p (telemetry's gimbal pitch)
+  // sees forward flight partly across its axis (the scene slides down the
+  // image by f v sin p / r) and climbing as the scene sliding down too
+  // (f v_up cos p / r); a yaw turns it by cos p.
+  const double pitch = frame_.telemetry ? -frame_.telemetry->gimbal_pitch_deg * M_PI / 180 : 0;
+  const double cp = std::cos(pitch), sp = std::sin(pitch);
+  return [this, cp, sp](const Track& tr, double dt) {
     const Box b = tr.box();
     const double range = Range(tr);
     const double inv = std::isfinite(range) && range > 0.1 ? 1.0 / range : 0.0;
     const double x = b.cx() - 0.5 * frame_.width, y = b.cy() - 0.5 * frame_.height;
-    const double vx = -focal_px_ * (ego_.yaw_rate + ego_.lateral * inv) + x * ego_.forward * inv;
-    const double vy = y * ego_.forward * inv;
+    const double along = (ego_.forward * cp + ego_.vertical * sp) * inv;
+    const double vx = -focal_px_ * (ego_.yaw_rate * cp + ego_.lateral * inv) + x * along;
+    const double vy = focal_px_ * (ego_.forward * sp - ego_.vertical * cp) * inv + y * along;
     return std::make_pair(vx * dt, vy * dt);
   };
 }
