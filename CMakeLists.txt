@@ -37,7 +37,8 @@ else()
   message(WARNING "doac: libopenblas0-openmp is not installed: perception runs on the "
                   "system BLAS, whose threads compete with libtorch's (scripts/setup.sh installs it)")
 endif()
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio highgui)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio highgui features2d flann
+             calib3d)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -146,6 +147,8 @@ target_sources(doac_ui PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/doac_web_assets.cc)
 # Exports for re-identification: `doac export` (docs/export.md).
 pkg_check_modules(XLSXWRITER REQUIRED IMPORTED_TARGET xlsxwriter)
 doac_library(doac_export src/export doac_media doac_core PkgConfig::XLSXWRITER)
+# Telling individuals apart by their coats: `doac identify` (docs/identify.md).
+doac_library(doac_identify src/identify doac_export doac_media doac_core ${OpenCV_LIBS})
 foreach(t doac_eval_test doac_run_test)  # exports of sim, replay and fly runs
   if(TARGET ${t})
     target_link_libraries(${t} PRIVATE doac_export)
@@ -162,6 +165,7 @@ target_link_libraries(doac PRIVATE doac_batch)
 target_link_libraries(doac PRIVATE doac_simlink doac_arsdk)
 target_link_libraries(doac PRIVATE doac_ui)
 target_link_libraries(doac PRIVATE doac_export)
+target_link_libraries(doac PRIVATE doac_identify)
 
 # MAVLink interoperability with node-mavlink (npm, pinned); skipped (77) without node/npm.
 if(DOAC_BUILD_TESTS)
@@ -198,7 +202,7 @@ if(DOAC_BUILD_BENCH)
     foreach(b ${DOAC_BENCH_SRCS})
       get_filename_component(bn ${b} NAME_WE)
       add_executable(${bn} ${b})
-      target_link_libraries(${bn} PRIVATE doac_batch doac_eval doac_perception doac_media doac_sim
+      target_link_libraries(${bn} PRIVATE doac_identify doac_batch doac_eval doac_perception doac_media doac_sim
                             doac_mission doac_core benchmark::benchmark ${TORCH_LIBRARIES})
     endforeach()
   endif()

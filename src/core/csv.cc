@@ -7,6 +7,13 @@
 
 namespace doac {
 
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
 bool NextCsvRecord(const std::string& text, size_t* pos, int* lines,
                    std::vector<std::string>* fields) {
   if (*pos >= text.size()) return false;

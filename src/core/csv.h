@@ -1,6 +1,6 @@
 // Reading the CSV logs doac writes (events.csv, summary.csv, safety.csv, ...):
 // RFC 4180 records (a double-quoted field may hold commas, quotes as "" and
-// newlines), one header line.
+// newlines), one header line. CsvField quotes a field for writing them.
 #ifndef DOAC_CORE_CSV_H_
 #define DOAC_CORE_CSV_H_
 
@@ -14,6 +14,10 @@ namespace doac {
 // end of the text.
 bool NextCsvRecord(const std::string& text, size_t* pos, int* lines,
                    std::vector<std::string>* fields);
+
+// `s` as one RFC 4180 field: unchanged, or double-quoted (quotes doubled) when
+// it holds a comma, a quote or a newline.
+std::string CsvField(const std::string& s);
 
 // `s` as a number; throws doac::Error "<where>: \"s\" is not a number".
 double ParseCsvNumber(const std::string& s, const std::string& where);

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "core/atomic_file.h"
+#include "core/csv.h"
 #include "core/error.h"
 #include "export/export.h"
 #include "export/uuid.h"
@@ -281,13 +282,6 @@ void WriteCoco(const std::vector<ExportCapture>& caps, const ExportConfig& cfg,
                      {"categories", cats}};
   WriteFileAtomic((dir / "annotations.json").string(), coco.dump(2) + "\n");
   sum->files.push_back("annotations.json");
-}
-
-std::string CsvField(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
 }
 
 void WriteLca(const std::vector<ExportCapture>& caps,
