@@ -25,11 +25,16 @@ void Gallery::Build() {
       ix.kp.push_back(k);
     }
   }
+  // FLANN's randomised trees draw from the thread's cv::RNG: a fixed seed
+  // gives the same trees, and the same answers, on every run.
+  const cv::RNG caller_rng = cv::theRNG();
+  cv::theRNG() = cv::RNG(0x1d3a7);
   for (Index& ix : index_) {
     if (ix.data.rows == 0) continue;
-    ix.flann = std::make_unique<cv::flann::Index>(ix.data, cv::flann::KDTreeIndexParams(cfg_.kd_trees),
-                                                  cvflann::FLANN_DIST_L2);
+    ix.flann = std::make_unique<cv::flann::Index>(
+        ix.data, cv::flann::KDTreeIndexParams(cfg_.kd_trees), cvflann::FLANN_DIST_L2);
   }
+  cv::theRNG() = caller_rng;
   built_ = true;
 }
 

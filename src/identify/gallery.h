@@ -2,6 +2,8 @@
 // (identify/flank_group.h) one approximate nearest-neighbour index (FLANN
 // randomised KD-trees) holds every descriptor of every photo of that group;
 // each descriptor row remembers its photo, and each photo its individual.
+// The trees are built from a fixed seed: the same gallery gives the same
+// answers on every run.
 //
 //   Gallery g(GalleryConfig{});
 //   g.Add({"zebra-7", "photos/zebra-7_left_1.jpg", FlankGroup::kLeft, features});
@@ -67,8 +69,8 @@ class Gallery {
 
  private:
   struct Index {
-    cv::Mat data;                 // every descriptor of the group, one row each
-    std::vector<int> photo, kp;   // per row
+    cv::Mat data;                // every descriptor of the group, one row each
+    std::vector<int> photo, kp;  // per row
     std::unique_ptr<cv::flann::Index> flann;
   };
   GalleryConfig cfg_;

@@ -38,7 +38,8 @@ std::unique_ptr<Gallery> BuildGallery(const std::vector<Photo>& photos,
 
 Features PhotoFeatures(const Photo& p, const FeatureConfig& cfg) {
   const cv::Mat img = cv::imread(p.image_path, cv::IMREAD_COLOR);
-  if (img.empty()) throw Error(p.image_path + ": cannot decode the image (damaged or not an image)");
+  if (img.empty())
+    throw Error(p.image_path + ": cannot decode the image (damaged or not an image)");
   return ExtractRootSift(img, p.box, cfg, p.image_path);
 }
 
@@ -59,8 +60,12 @@ IdentifyResult IdentifyPhotos(const std::vector<Photo>& queries, const std::vect
   for (size_t i = 0; i < queries.size(); ++i) {
     const std::vector<Match> ms = Identify(*g, qf[i], queries[i].flank, cfg.matcher, cfg.top_k);
     for (size_t k = 0; k < ms.size(); ++k) {
-      MatchRow row{queries[i].name, queries[i].individual, queries[i].flank, static_cast<int>(k) + 1,
-                   ms[k], ms[k].photo >= 0 ? g->photos()[ms[k].photo].name : ""};
+      MatchRow row{queries[i].name,
+                   queries[i].individual,
+                   queries[i].flank,
+                   static_cast<int>(k) + 1,
+                   ms[k],
+                   ms[k].photo >= 0 ? g->photos()[ms[k].photo].name : ""};
       r.matches.push_back(std::move(row));
     }
   }
@@ -75,8 +80,8 @@ IdentifyResult IdentifyPhotos(const std::vector<Photo>& queries, const std::vect
   for (const Photo& p : queries) uf.Add(p.individual);
   const std::unique_ptr<Gallery> qg = BuildGallery(queries, qf, cfg.gallery);
   for (size_t i = 0; i < queries.size(); ++i) {
-    for (const Match& m : Identify(*qg, qf[i], queries[i].flank, cfg.matcher, cfg.matcher.verify_top,
-                                   queries[i].individual)) {
+    for (const Match& m : Identify(*qg, qf[i], queries[i].flank, cfg.matcher,
+                                   cfg.matcher.verify_top, queries[i].individual)) {
       if (!m.verified) continue;
       uf.Union(queries[i].individual, m.individual);
       auto key = std::minmax(queries[i].individual, m.individual);
@@ -87,7 +92,8 @@ IdentifyResult IdentifyPhotos(const std::vector<Photo>& queries, const std::vect
 
   // Each merged individual, tied to the gallery.
   std::map<std::string, std::vector<size_t>> photos_of;  // root -> query photos
-  for (size_t i = 0; i < queries.size(); ++i) photos_of[uf.Find(queries[i].individual)].push_back(i);
+  for (size_t i = 0; i < queries.size(); ++i)
+    photos_of[uf.Find(queries[i].individual)].push_back(i);
   for (const std::vector<std::string>& set : uf.Sets()) {
     MergedIndividual mi;
     mi.id = set.front();
@@ -196,7 +202,8 @@ void WriteIdentifyResult(const IdentifyResult& r, const std::string& out_dir) {
     WriteFileAtomic((stage / "individuals.csv").string(), individuals);
     if (fs::exists(out, ec)) fs::remove(out, ec);  // an empty folder
     fs::rename(stage, out, ec);
-    if (ec) throw Error("--out " + out_dir + ": cannot move the results into place: " + ec.message());
+    if (ec)
+      throw Error("--out " + out_dir + ": cannot move the results into place: " + ec.message());
   } catch (...) {
     fs::remove_all(stage, ec);
     throw;

@@ -41,11 +41,11 @@ struct MergedIndividual {
   std::string id;                    // its smallest member
   std::vector<std::string> members;  // query individual keys, sorted
   int photos = 0;
-  std::string gallery_individual;    // "" when no photo matched, verified
-  int supporting = 0;                // photos that matched it at rank 1, verified
+  std::string gallery_individual;  // "" when no photo matched, verified
+  int supporting = 0;              // photos that matched it at rank 1, verified
   double best_score = 0;
   int best_inliers = 0;
-  std::string evidence;              // one line, in words
+  std::string evidence;  // one line, in words
 };
 
 struct IdentifyResult {

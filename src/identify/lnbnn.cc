@@ -24,8 +24,8 @@ std::map<std::string, IndividualVotes> LnbnnScores(const Gallery& gallery,
     voted.clear();
     for (int i = 0; i < voters; ++i) {  // nearest first: the first of X is X's best
       const std::string& ind = photos[kept[i]->photo].individual;
-      if (std::find_if(voted.begin(), voted.end(), [&](const std::string* s) { return *s == ind; }) !=
-          voted.end()) {
+      if (std::find_if(voted.begin(), voted.end(),
+                       [&](const std::string* s) { return *s == ind; }) != voted.end()) {
         continue;
       }
       voted.push_back(&ind);

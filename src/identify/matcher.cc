@@ -9,8 +9,8 @@
 namespace doac {
 
 double CalibratedScore(int inliers, double margin, const ScoreConfig& cfg) {
-  const double z =
-      (inliers - cfg.inlier_mid) / cfg.inlier_scale + cfg.margin_weight * std::clamp(margin, -1.0, 1.0);
+  const double z = (inliers - cfg.inlier_mid) / cfg.inlier_scale +
+                   cfg.margin_weight * std::clamp(margin, -1.0, 1.0);
   return 1.0 / (1.0 + std::exp(-z));
 }
 

@@ -25,28 +25,28 @@
 namespace doac {
 
 struct ScoreConfig {
-  double inlier_mid = 30;
-  double inlier_scale = 5;
+  double inlier_mid = 40;
+  double inlier_scale = 6;
   double margin_weight = 1.0;
 };
 // The calibrated score in [0, 1].
 double CalibratedScore(int inliers, double margin, const ScoreConfig& cfg);
 
 struct MatcherConfig {
-  int k = 4;            // LNBNN neighbours per query descriptor (k+1 searched)
-  int verify_top = 5;   // individuals, by LNBNN score, that get a spatial check
-  int min_inliers = 30;  // a match needs at least this many
+  int k = 4;             // LNBNN neighbours per query descriptor (k+1 searched)
+  int verify_top = 5;    // individuals, by LNBNN score, that get a spatial check
+  int min_inliers = 40;  // a match needs at least this many
   VerifyConfig verify;
   ScoreConfig score;
 };
 
 struct Match {
   std::string individual;
-  int photo = -1;      // the gallery photo that verified it (-1: none)
-  double lnbnn = 0;    // LNBNN score
-  double margin = 0;   // LNBNN margin over the best other individual
+  int photo = -1;     // the gallery photo that verified it (-1: none)
+  double lnbnn = 0;   // LNBNN score
+  double margin = 0;  // LNBNN margin over the best other individual
   int inliers = 0;
-  double score = 0;    // calibrated, [0, 1]
+  double score = 0;  // calibrated, [0, 1]
   bool verified = false;
 };
 

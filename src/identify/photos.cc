@@ -150,10 +150,9 @@ std::vector<Photo> FromWildbookRows(const fs::path& dir, const std::vector<fs::p
         p.name = file;
         p.individual = ind;
         p.image_path = ImageBeside(dir, file, where);
-        const std::string bb =
-            fields.contains(slot + ".bbox") && fields[slot + ".bbox"].is_string()
-                ? fields[slot + ".bbox"].get<std::string>()
-                : "";
+        const std::string bb = fields.contains(slot + ".bbox") && fields[slot + ".bbox"].is_string()
+                                   ? fields[slot + ".bbox"].get<std::string>()
+                                   : "";
         int x, y, w, h;
         if (std::sscanf(bb.c_str(), "%d,%d,%d,%d", &x, &y, &w, &h) != 4 || w <= 0 || h <= 0) {
           throw Error(where + ".bbox: expected \"x,y,width,height\"");

@@ -16,7 +16,8 @@ void ToRootSift(cv::Mat* d) {
     double l1 = 0;
     for (int c = 0; c < d->cols; ++c) l1 += std::abs(row[c]);
     const double inv = l1 > 0 ? 1.0 / l1 : 0.0;
-    for (int c = 0; c < d->cols; ++c) row[c] = static_cast<float>(std::sqrt(std::abs(row[c]) * inv));
+    for (int c = 0; c < d->cols; ++c)
+      row[c] = static_cast<float>(std::sqrt(std::abs(row[c]) * inv));
   }
 }
 

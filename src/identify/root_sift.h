@@ -18,9 +18,9 @@
 namespace doac {
 
 struct FeatureConfig {
-  int chip_side = 400;       // longer side of the chip, pixels
-  int max_keypoints = 500;   // strongest SIFT keypoints kept (0 = all)
-  double contrast = 0.03;    // SIFT contrastThreshold (OpenCV default 0.04)
+  int chip_side = 400;      // longer side of the chip, pixels
+  int max_keypoints = 500;  // strongest SIFT keypoints kept (0 = all)
+  double contrast = 0.03;   // SIFT contrastThreshold (OpenCV default 0.04)
 };
 
 struct Features {

@@ -39,8 +39,10 @@ inline const std::vector<cv::Rect>& GiraffeBoxes() {
 // Patches of ground and bush of the same photo, giraffe-sized: what a
 // detector's false positives and a gallery's other entries look like.
 inline const std::vector<cv::Rect>& GroundBoxes() {
-  static const std::vector<cv::Rect> boxes = {{600, 2300, 300, 260},  {1500, 2600, 300, 260},
-                                              {4200, 2500, 300, 260}, {4600, 1500, 300, 260},
+  static const std::vector<cv::Rect> boxes = {{600, 2300, 300, 260},
+                                              {1500, 2600, 300, 260},
+                                              {4200, 2500, 300, 260},
+                                              {4600, 1500, 300, 260},
                                               {1200, 1500, 300, 260}};
   return boxes;
 }
@@ -52,9 +54,9 @@ inline cv::Mat Viewed(const cv::Mat& photo, const cv::Rect& box, double deg, dou
   const cv::Point2f c(box.x + box.width / 2.f, box.y + box.height / 2.f);
   // Work on a region around the box, big enough for the rotation.
   const int r = static_cast<int>(std::max(box.width, box.height) * 1.2);
-  const cv::Rect region = cv::Rect(static_cast<int>(c.x) - r, static_cast<int>(c.y) - r, 2 * r,
-                                   2 * r) &
-                          cv::Rect(0, 0, photo.cols, photo.rows);
+  const cv::Rect region =
+      cv::Rect(static_cast<int>(c.x) - r, static_cast<int>(c.y) - r, 2 * r, 2 * r) &
+      cv::Rect(0, 0, photo.cols, photo.rows);
   const cv::Point2f lc(c.x - region.x, c.y - region.y);
   cv::Mat m = cv::getRotationMatrix2D(lc, deg, scale);
   cv::Mat out;
@@ -81,7 +83,8 @@ inline cv::Mat Jpeg(const cv::Mat& img, int quality) {
 }  // namespace doac::test
 
 // These tests are about real photos: without them they fail, naming the file.
-#define DOAC_NEED_HERD_PHOTO() \
-  ASSERT_FALSE(::doac::test::HerdPhoto().empty()) << "cannot read " << ::doac::test::AerialPath("mixed_herd6.jpg")
+#define DOAC_NEED_HERD_PHOTO()                    \
+  ASSERT_FALSE(::doac::test::HerdPhoto().empty()) \
+      << "cannot read " << ::doac::test::AerialPath("mixed_herd6.jpg")
 
 #endif  // DOAC_IDENTIFY_TEST_PHOTOS_H_

@@ -28,7 +28,8 @@ Verification Verify(const Features& query, const Gallery& gallery,
     std::vector<unsigned char> mask;
     const cv::Mat h = cv::findHomography(src, dst, cv::RANSAC, cfg.ransac_frac * side, mask);
     if (h.empty()) continue;
-    const double det = h.at<double>(0, 0) * h.at<double>(1, 1) - h.at<double>(0, 1) * h.at<double>(1, 0);
+    const double det =
+        h.at<double>(0, 0) * h.at<double>(1, 1) - h.at<double>(0, 1) * h.at<double>(1, 0);
     if (!(det > 1.0 / cfg.max_area_ratio && det < cfg.max_area_ratio)) continue;
     const int inliers = static_cast<int>(std::count(mask.begin(), mask.end(), 1));
     if (inliers > best.inliers) best = {photo, inliers};
