@@ -204,6 +204,7 @@ if(DOAC_BUILD_BENCH)
       add_executable(${bn} ${b})
       target_link_libraries(${bn} PRIVATE doac_identify doac_batch doac_eval doac_perception doac_media doac_sim
                             doac_mission doac_core benchmark::benchmark ${TORCH_LIBRARIES})
+      target_compile_definitions(${bn} PRIVATE DOAC_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
     endforeach()
   endif()
 endif()

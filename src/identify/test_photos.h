@@ -2,11 +2,10 @@
 // ../shared/data/aerial/mixed_herd6.jpg (5472x3078, CC-BY-4.0 Imageomics
 // Institute, see its ATTRIBUTION.md), their boxes found by eye, and the same
 // crops rotated, scaled, blurred and JPEG-compressed as a drone would see
-// them on another pass.
+// them on another pass. Tests include gtest themselves; the benchmark uses
+// the photos without it.
 #ifndef DOAC_IDENTIFY_TEST_PHOTOS_H_
 #define DOAC_IDENTIFY_TEST_PHOTOS_H_
-
-#include <gtest/gtest.h>
 
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
