@@ -44,7 +44,9 @@ std::vector<Match> Identify(const Gallery& gallery, const Features& query, Flank
     const double other = i == 0 ? (ranked.size() > 1 ? ranked[1].lnbnn : 0.0) : ranked[0].lnbnn;
     m.margin = (m.lnbnn - other) / std::max({m.lnbnn, other, 1e-9});
     if (static_cast<int>(i) < cfg.verify_top) {
-      const Verification v = Verify(query, gallery, votes[m.individual].matches, cfg.verify);
+      VerifyConfig vc = cfg.verify;
+      vc.min_votes = std::max(vc.min_votes, cfg.min_inliers);
+      const Verification v = Verify(query, gallery, votes[m.individual].matches, vc);
       m.photo = v.photo;
       m.inliers = v.inliers;
     }

@@ -17,7 +17,8 @@ Verification Verify(const Features& query, const Gallery& gallery,
   }
   Verification best;
   for (const auto& [photo, by_kp] : by_photo) {
-    if (by_kp.size() < 4 || static_cast<int>(by_kp.size()) <= best.inliers) continue;
+    const int n = static_cast<int>(by_kp.size());
+    if (n < std::max(4, cfg.min_votes) || n <= best.inliers) continue;
     const Features& g = gallery.photos()[photo].features;
     std::vector<cv::Point2f> src, dst;
     for (const auto& [kp, c] : by_kp) {
@@ -26,7 +27,8 @@ Verification Verify(const Features& query, const Gallery& gallery,
     }
     const double side = std::max(std::max(query.chip.width, query.chip.height), 1);
     std::vector<unsigned char> mask;
-    const cv::Mat h = cv::findHomography(src, dst, cv::RANSAC, cfg.ransac_frac * side, mask);
+    const cv::Mat h =
+        cv::findHomography(src, dst, cv::RANSAC, cfg.ransac_frac * side, mask, cfg.ransac_iters);
     if (h.empty()) continue;
     const double det =
         h.at<double>(0, 0) * h.at<double>(1, 1) - h.at<double>(0, 1) * h.at<double>(1, 0);

@@ -19,6 +19,10 @@ namespace doac {
 struct VerifyConfig {
   double ransac_frac = 0.02;    // RANSAC reprojection threshold, fraction of the chip side
   double max_area_ratio = 6.0;  // |det| of the homography's linear part within [1/r, r]
+  int ransac_iters = 500;       // RANSAC's most hypotheses per photo
+  // A photo with fewer votes than this is not fitted (it could not reach the
+  // inliers a match needs): 0 inliers. The matcher sets it to min_inliers.
+  int min_votes = 4;
 };
 
 struct Verification {
