@@ -115,11 +115,54 @@ mission:
     flee_bl_s: 1.0                # an animal's own speed that counts as fleeing; body lengths/s in [0, 100]
     group_fraction: 0.5           # the guard also trips when this share of the group flees...; in [0, 1]
     min_group: 2                  # ...and the group has at least this many tracked animals; animals in [1, 10000]
+    min_fleeing: 2                # ...and at least this many of them flee (one jittering box is no herd in flight); animals in [1, 10000]
     min_track_hits: 5             # younger tracks are not judged (velocity not settled); detections in [0, 10000]
     calm_s: 10.0                  # quiet this long before approaching again; s in [0, 3600]
     action: hold                  # hold (zero velocity) or back_off
     backoff_mps: 1.0              # back_off: reverse at this speed...; m/s in [0, 30]
     backoff_s: 3.0                # ...for this long, then hold; s in [0, 3600]
+
+  # Herd survey (orbit, with GPS telemetry): the roster, opportunistic capture, the
+  # planner of viewpoints and the disturbance back-off (docs/mission.md).
+  herd:
+    enabled: true                 # plan the whole herd; false: one animal at a time, largest first
+    capture_range_m: 20.0         # slant distance from a viewpoint to its animal; m in (0, 1000]
+    view_depression_deg: 34.0     # camera depression at a viewpoint (sets its height); deg in (0, 90]
+    transit_alt_m: 20.0           # height between viewpoints (above every FID with altitude_weight); m in (0, 10000]
+    descend_radius_m: 10.0        # leave the transit height this far from the viewpoint; m in [0, 1000]
+    stage_m: 20.0                 # the last run to a viewpoint is flown along its line of sight, descending from the transit height, so the camera sees where the drone comes down; m in [0, 1000]
+    arrive_radius_m: 2.5          # at the viewpoint within this; m in [0, 1000]
+    transit_speed_mps: 2.0        # speed far from animals; m/s in (0, 30]
+    near_speed_mps: 1.0           # speed within slow_share x an animal's flight-initiation distance; m/s in (0, 30]
+    slow_share: 1.1               # slow down where the disturbance distance to an animal is below this share of its FID; in [0, 100]
+    vertical_speed_mps: 1.0       # climb and descent; m/s in (0, 20]
+    settle_s: 4.0                 # added to every plan's flight time; s in [0, 3600]
+    dwell_s: 15.0                 # wait this long at a viewpoint for its flank, then plan again; s in [0, 3600]
+    sight_s: 4.0                  # ...and only this long without the animal in sight; s in [0, 3600]
+    keep_radius_m: 6.0            # on the final run and at the viewpoint the plan is kept until its animal moves this far; m in [0, 1000]
+    replan_s: 3.0                 # re-score the plan this often; s in [0, 3600]
+    switch_gain: 1.3              # a new plan must score this many times the current one; in [1, 100]
+    altitude_weight: 1.5          # height above an animal counts this much in the disturbance distance; in [0, 100]
+    fid_margin: 1.0               # plans use species.<name>.flight_initiation_m times this; in [0, 100]
+    min_fid_share: 0.9            # no viewpoint closer than this share of any animal's FID; inside it the drone is pushed up and away; in [0, 10]
+    risk_weight_s: 60.0           # seconds of plan cost per unit of disturbance risk; s in [0, 1000000]
+    flank_tolerance_deg: 22.5     # another animal's needed flank counts toward a viewpoint's gain within this; deg in [0, 180]
+    heading_age_s: 20.0           # a heading seen this long ago counts e^-1 in the gain; s in (0, 86400]
+    position_age_s: 120.0         # positions older than this are not planned on; s in (0, 86400]
+    fov_deg: 24.0                 # viewing cone in which a viewpoint sees other animals; deg in [0, 360]
+    view_offset_deg: 12.0         # each flank's viewpoint is also tried this far round the animal either way; deg in [0, 45]
+    round_any: true               # at a viewpoint, circle round the animal to its flank whatever pose it shows (false: only when it is one pose off)
+    max_overlap_frac: 0.15        # opportunistic capture: at most this share of the box covered by another; in [0, 1]
+
+  # Herd roster (orbit): one entry per individual, across track losses.
+  roster:
+    assoc_radius_m: 4.0           # a new track this close to an out-of-sight individual's last position joins it...; m in [0, 1000]
+    assoc_speed_mps: 1.0          # ...plus this much per second it was out of sight; m/s in [0, 100]
+    max_assoc_gap_s: 60.0         # individuals out of sight longer are not re-associated by position; s in [0, 86400]
+    size_tolerance: 0.5           # apparent heights of a re-found track may differ by this share; in [0, 10]
+    cooldown_s: 90.0              # an individual involved in a disturbance is left alone this long; s in [0, 86400]
+    heading_smoothing_s: 1.5      # time constant of each individual's heading (circular running mean of its poses); s in [0, 3600]
+    position_smoothing: 0.3       # weight of each new ground fix in an individual's position; in (0, 1]
 
   # Baseline track (herd tracking); it also uses mission.orbit.standoff_m and the orbit
   # speed limits.

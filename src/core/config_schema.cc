@@ -294,6 +294,8 @@ Schema Build() {
           "the guard also trips when this share of the group flees..."));
   key(Int("mission.guard.min_group", 2, In(1, 10000), "animals",
           "...and the group has at least this many tracked animals"));
+  key(Int("mission.guard.min_fleeing", 2, In(1, 10000), "animals",
+          "...and at least this many of them flee (one jittering box is no herd in flight)"));
   key(Int("mission.guard.min_track_hits", 5, In(0, 10000), "detections",
           "younger tracks are not judged (velocity not settled)"));
   key(Num("mission.guard.calm_s", 10.0, In(0, 3600), kS,
@@ -308,7 +310,7 @@ Schema Build() {
       "planner of viewpoints and the disturbance back-off (docs/mission.md).");
   key(Bool("mission.herd.enabled", true,
            "plan the whole herd; false: one animal at a time, largest first"));
-  key(Num("mission.herd.capture_range_m", 18.5, Above(0, 1000), kM,
+  key(Num("mission.herd.capture_range_m", 20, Above(0, 1000), kM,
           "slant distance from a viewpoint to its animal"));
   key(Num("mission.herd.view_depression_deg", 34, Above(0, 90), kDeg,
           "camera depression at a viewpoint (sets its height)"));
@@ -316,14 +318,24 @@ Schema Build() {
           "height between viewpoints (above every FID with altitude_weight)"));
   key(Num("mission.herd.descend_radius_m", 10, In(0, 1000), kM,
           "leave the transit height this far from the viewpoint"));
+  key(Num("mission.herd.stage_m", 20, In(0, 1000), kM,
+          "the last run to a viewpoint is flown along its line of sight, descending from the "
+          "transit height, so the camera sees where the drone comes down"));
   key(Num("mission.herd.arrive_radius_m", 2.5, In(0, 1000), kM, "at the viewpoint within this"));
-  key(Num("mission.herd.transit_speed_mps", 3.0, Above(0, 30), kMps, "speed far from animals"));
+  key(Num("mission.herd.transit_speed_mps", 2.0, Above(0, 30), kMps, "speed far from animals"));
   key(Num("mission.herd.near_speed_mps", 1.0, Above(0, 30), kMps,
-          "speed within 1.5 x an animal's flight-initiation distance"));
-  key(Num("mission.herd.vertical_speed_mps", 1.5, Above(0, 20), kMps, "climb and descent"));
+          "speed within slow_share x an animal's flight-initiation distance"));
+  key(Num("mission.herd.slow_share", 1.1, In(0, 100), "",
+          "slow down where the disturbance distance to an animal is below this share of its FID"));
+  key(Num("mission.herd.vertical_speed_mps", 1.0, Above(0, 20), kMps, "climb and descent"));
   key(Num("mission.herd.settle_s", 4, In(0, 3600), kS, "added to every plan's flight time"));
-  key(Num("mission.herd.dwell_s", 12, In(0, 3600), kS,
+  key(Num("mission.herd.dwell_s", 15, In(0, 3600), kS,
           "wait this long at a viewpoint for its flank, then plan again"));
+  key(Num("mission.herd.sight_s", 4, In(0, 3600), kS,
+          "...and only this long without the animal in sight"));
+  key(Num("mission.herd.keep_radius_m", 6, In(0, 1000), kM,
+          "on the final run and at the viewpoint the plan is kept until its animal moves this "
+          "far"));
   key(Num("mission.herd.replan_s", 3, In(0, 3600), kS, "re-score the plan this often"));
   key(Num("mission.herd.switch_gain", 1.3, In(1, 100), "",
           "a new plan must score this many times the current one"));
@@ -331,7 +343,7 @@ Schema Build() {
           "height above an animal counts this much in the disturbance distance"));
   key(Num("mission.herd.fid_margin", 1.0, In(0, 100), "",
           "plans use species.<name>.flight_initiation_m times this"));
-  key(Num("mission.herd.min_fid_share", 0.7, In(0, 10), "",
+  key(Num("mission.herd.min_fid_share", 0.9, In(0, 10), "",
           "no viewpoint closer than this share of any animal's FID; inside it the drone is "
           "pushed up and away"));
   key(Num("mission.herd.risk_weight_s", 60, In(0, 1e6), kS,
@@ -346,6 +358,9 @@ Schema Build() {
           "viewing cone in which a viewpoint sees other animals"));
   key(Num("mission.herd.view_offset_deg", 12, In(0, 45), kDeg,
           "each flank's viewpoint is also tried this far round the animal either way"));
+  key(Bool("mission.herd.round_any", true,
+           "at a viewpoint, circle round the animal to its flank whatever pose it shows (false: "
+           "only when it is one pose off)"));
   key(Num("mission.herd.max_overlap_frac", 0.15, In(0, 1), "",
           "opportunistic capture: at most this share of the box covered by another"));
 
@@ -360,6 +375,8 @@ Schema Build() {
           "apparent heights of a re-found track may differ by this share"));
   key(Num("mission.roster.cooldown_s", 90, In(0, 86400), kS,
           "an individual involved in a disturbance is left alone this long"));
+  key(Num("mission.roster.heading_smoothing_s", 1.5, In(0, 3600), kS,
+          "time constant of each individual's heading (circular running mean of its poses)"));
   key(Num("mission.roster.position_smoothing", 0.3, Above(0, 1), "",
           "weight of each new ground fix in an individual's position"));
 

@@ -15,6 +15,7 @@ GuardConfig GuardConfigFromConfig(const Json& config) {
   c.flee_bl_s = GetNumber(s, "flee_bl_s", c.flee_bl_s, w);
   c.group_fraction = GetNumber(s, "group_fraction", c.group_fraction, w);
   c.min_group = GetInt(s, "min_group", c.min_group, w);
+  c.min_fleeing = GetInt(s, "min_fleeing", c.min_fleeing, w);
   c.min_track_hits = GetInt(s, "min_track_hits", c.min_track_hits, w);
   c.calm_s = GetNumber(s, "calm_s", c.calm_s, w);
   c.action = GetString(s, "action", c.action, w);
@@ -25,6 +26,7 @@ GuardConfig GuardConfigFromConfig(const Json& config) {
     throw Error(w + ".group_fraction: must be in (0, 1]");
   }
   if (c.min_group < 1) throw Error(w + ".min_group: must be at least 1");
+  if (c.min_fleeing < 1) throw Error(w + ".min_fleeing: must be at least 1");
   if (c.calm_s < 0 || c.backoff_s < 0 || c.backoff_mps < 0) {
     throw Error(w + ": calm_s, backoff_s and backoff_mps must not be negative");
   }
@@ -46,7 +48,7 @@ GuardVerdict DisturbanceGuard::Update(double t, double target_bl_s,
   if (target_bl_s > cfg_.flee_bl_s) {
     alarm = true;
     std::snprintf(buf, sizeof buf, "target fleeing %.1f BL/s", target_bl_s);
-  } else if (n >= cfg_.min_group && fast >= cfg_.group_fraction * n) {
+  } else if (n >= cfg_.min_group && fast >= cfg_.min_fleeing && fast >= cfg_.group_fraction * n) {
     alarm = true;
     std::snprintf(buf, sizeof buf, "group fleeing %d/%d", fast, n);
   }

@@ -21,6 +21,7 @@ struct GuardConfig {
   double flee_bl_s = 1.0;       // body lengths per second that count as fleeing
   double group_fraction = 0.5;  // share of the group moving that fast
   int min_group = 2;            // group rule needs at least this many tracks
+  int min_fleeing = 2;          // ...and at least this many of them fast (one noisy box is no herd)
   int min_track_hits = 5;       // ignore young tracks (velocity not settled)
   double calm_s = 10.0;         // all calm this long before approaching again
   std::string action = "hold";  // "hold" or "back_off"

@@ -22,18 +22,23 @@ HerdConfig HerdConfigFromConfig(const Json& config) {
   const std::string w = "mission.herd";
   HerdConfig c;
   c.enabled = GetBool(s, "enabled", c.enabled, w);
+  c.round_any = GetBool(s, "round_any", c.round_any, w);
   auto num = [&](const char* k, double* v) { *v = GetNumber(s, k, *v, w); };
   num("capture_range_m", &c.capture_range_m);
   num("view_depression_deg", &c.view_depression_deg);
   num("transit_alt_m", &c.transit_alt_m);
   num("descend_radius_m", &c.descend_radius_m);
   num("arrive_radius_m", &c.arrive_radius_m);
+  num("stage_m", &c.stage_m);
   num("transit_speed_mps", &c.transit_speed_mps);
   num("near_speed_mps", &c.near_speed_mps);
+  num("slow_share", &c.slow_share);
   num("vertical_speed_mps", &c.vertical_speed_mps);
   num("settle_s", &c.settle_s);
   num("dwell_s", &c.dwell_s);
+  num("sight_s", &c.sight_s);
   num("replan_s", &c.replan_s);
+  num("keep_radius_m", &c.keep_radius_m);
   num("switch_gain", &c.switch_gain);
   num("altitude_weight", &c.altitude_weight);
   num("fid_margin", &c.fid_margin);
@@ -82,10 +87,10 @@ double HerdPlanner::RiskAt(const HerdRoster& roster, const SpeciesOfEntry& speci
 }
 
 double HerdPlanner::ClosestShare(const HerdRoster& roster, const SpeciesOfEntry& species, double n,
-                                 double e, double alt) const {
+                                 double e, double alt, double t) const {
   double share = 1e9;
   for (const RosterEntry& r : roster.entries()) {
-    if (!r.has_position) continue;
+    if (!r.has_position || (t >= 0 && t - r.position_t > cfg_.position_age_s)) continue;
     const SpeciesProfile& s = species(r);
     const double fid = s.flight_initiation_m * cfg_.fid_margin;
     if (fid <= 0) continue;
@@ -99,6 +104,8 @@ HerdPlan HerdPlanner::Viewpoint(const RosterEntry& r, Pose flank, double offset_
   p.individual = r.id;
   p.flank = flank;
   p.offset_rad = offset_rad;
+  p.animal_n = r.north_m;
+  p.animal_e = r.east_m;
   // Line of sight that shows `flank`: heading minus the flank's relative azimuth.
   p.look_rad = Wrap(r.heading_rad - FlankRel(flank) + offset_rad);
   const double dep = cfg_.view_depression_deg * kDeg;
@@ -120,7 +127,7 @@ std::optional<HerdPlan> HerdPlanner::Score(HerdPlan p, const HerdRoster& roster,
   }
   const double tol = cfg_.flank_tolerance_deg * kDeg;
   auto fresh = [&](const RosterEntry& r) {
-    return std::exp(-(t - r.last_seen_t) / cfg_.heading_age_s);
+    return std::exp(-(t - r.heading_t) / cfg_.heading_age_s);
   };
   p.gain = fresh(*a);
   p.also_sees = 0;
@@ -148,7 +155,7 @@ std::optional<HerdPlan> HerdPlanner::Score(HerdPlan p, const HerdRoster& roster,
   if (dist > cfg_.descend_radius_m) {
     const double high = std::max(cfg_.transit_alt_m, p.alt_m);
     time += std::fabs(high - drone.alt_m) / cfg_.vertical_speed_mps +
-            dist / cfg_.transit_speed_mps + std::fabs(high - p.alt_m) / cfg_.vertical_speed_mps;
+            (dist + cfg_.stage_m) / cfg_.transit_speed_mps;
     // The path's risk, sampled every 3 m at transit height (seconds of exposure).
     const int steps = static_cast<int>(dist / 3.0) + 1;
     for (int i = 1; i <= steps; ++i) {
@@ -199,6 +206,34 @@ std::optional<HerdPlan> HerdPlanner::Rescore(const HerdPlan& plan, const HerdRos
   return Score(Viewpoint(*r, plan.flank, plan.offset_rad), roster, species, needed, drone, t);
 }
 
+std::optional<HerdPlan> HerdPlanner::Keep(const HerdPlan& plan, const HerdRoster& roster,
+                                          const SpeciesOfEntry& species, double t) const {
+  const RosterEntry* r = roster.Find(plan.individual);
+  if (!r || r->state != RosterState::kAvailable || !r->has_position) return std::nullopt;
+  if (std::hypot(r->north_m - plan.animal_n, r->east_m - plan.animal_e) > cfg_.keep_radius_m) {
+    return std::nullopt;
+  }
+  if (ClosestShare(roster, species, plan.north_m, plan.east_m, plan.alt_m, t) <
+      cfg_.min_fid_share) {
+    return std::nullopt;
+  }
+  return plan;
+}
+
+double HerdPlanner::Behind(const HerdPlan& plan, const DronePose& drone) const {
+  const double rn = drone.north_m - plan.north_m, re = drone.east_m - plan.east_m;
+  return -(rn * std::cos(plan.look_rad) + re * std::sin(plan.look_rad));
+}
+
+bool HerdPlanner::OnFinalRun(const HerdPlan& plan, const DronePose& drone) const {
+  const double un = std::cos(plan.look_rad), ue = std::sin(plan.look_rad);
+  const double rn = drone.north_m - plan.north_m, re = drone.east_m - plan.east_m;
+  const double behind = Behind(plan, drone);
+  const double side = std::fabs(-rn * ue + re * un);
+  return behind > -cfg_.arrive_radius_m && behind < cfg_.stage_m + 5 &&
+         side < std::max(3.0, 0.3 * behind);
+}
+
 bool HerdPlanner::Arrived(const HerdPlan& plan, const DronePose& drone) const {
   return std::hypot(plan.north_m - drone.north_m, plan.east_m - drone.east_m) <=
              cfg_.arrive_radius_m &&
@@ -208,17 +243,29 @@ bool HerdPlanner::Arrived(const HerdPlan& plan, const DronePose& drone) const {
 Command HerdPlanner::Steer(const HerdPlan& plan, const HerdRoster& roster,
                            const SpeciesOfEntry& species, const DronePose& drone,
                            double max_speed_mps) const {
-  const double dn = plan.north_m - drone.north_m, de = plan.east_m - drone.east_m;
+  // The last stage_m run to the viewpoint is flown along the line of sight,
+  // descending from the transit height, so the camera sees what the drone
+  // comes down to; anywhere else it first flies high to the start of it.
+  const double un = std::cos(plan.look_rad), ue = std::sin(plan.look_rad);
+  const double behind = Behind(plan, drone);  // metres short of the viewpoint on the line
+  const bool on_line = OnFinalRun(plan, drone);
+  const double high = std::max(cfg_.transit_alt_m, plan.alt_m);
+  double gn = plan.north_m, ge = plan.east_m, want_alt = high;
+  if (on_line) {
+    want_alt = plan.alt_m + (high - plan.alt_m) * std::clamp(behind / cfg_.stage_m, 0.0, 1.0);
+  } else {
+    gn -= cfg_.stage_m * un;
+    ge -= cfg_.stage_m * ue;
+  }
+  const double dn = gn - drone.north_m, de = ge - drone.east_m;
   const double dist = std::hypot(dn, de);
-  const bool far = dist > cfg_.descend_radius_m;
-  double want_alt = far ? std::max(cfg_.transit_alt_m, plan.alt_m) : plan.alt_m;
   const double share = ClosestShare(roster, species, drone.north_m, drone.east_m, drone.alt_m);
   double speed =
-      std::min({far ? cfg_.transit_speed_mps : cfg_.near_speed_mps, 0.6 * dist, max_speed_mps});
-  if (share < 1.5) speed = std::min(speed, cfg_.near_speed_mps);
+      std::min({cfg_.transit_speed_mps, 0.6 * dist + (on_line ? 0 : 0.5), max_speed_mps});
+  if (share < cfg_.slow_share) speed = std::min(speed, cfg_.near_speed_mps);
   double vn = dist > 1e-6 ? speed * dn / dist : 0, ve = dist > 1e-6 ? speed * de / dist : 0;
   // Still low on the way: climb before entering anyone's FID.
-  if (far && drone.alt_m < want_alt - 1) {
+  if (!on_line && drone.alt_m < want_alt - 1) {
     const double ahead = 2.0;  // s
     const double n2 = drone.north_m + vn * ahead, e2 = drone.east_m + ve * ahead;
     const double a2 = drone.alt_m + cfg_.vertical_speed_mps * ahead;

@@ -42,28 +42,34 @@ namespace doac {
 
 // Section mission.herd. SI units.
 struct HerdConfig {
-  bool enabled = true;                // plan the herd (needs GPS telemetry); false: one by one
-  double capture_range_m = 18.5;      // slant distance from a viewpoint to its animal
-  double view_depression_deg = 34;    // camera depression at the viewpoint
-  double transit_alt_m = 20;          // height between viewpoints
-  double descend_radius_m = 10;       // start descending this far from the viewpoint
-  double arrive_radius_m = 2.5;       // at the viewpoint within this (horizontal)
-  double transit_speed_mps = 3.0;     // far from every animal
-  double near_speed_mps = 1.0;        // inside 1.5 x an animal's FID
-  double vertical_speed_mps = 1.5;    // climb and descent
+  bool enabled = true;              // plan the herd (needs GPS telemetry); false: one by one
+  double capture_range_m = 20;      // slant distance from a viewpoint to its animal
+  double view_depression_deg = 34;  // camera depression at the viewpoint
+  double transit_alt_m = 20;        // height between viewpoints
+  double descend_radius_m = 10;     // start descending this far from the viewpoint
+  double arrive_radius_m = 2.5;     // at the viewpoint within this (horizontal)
+  double stage_m = 20;  // the last run to a viewpoint, along its line of sight, descending
+  double transit_speed_mps = 2.0;     // far from every animal
+  double near_speed_mps = 1.0;        // within slow_share x an animal's FID
+  double slow_share = 1.1;            // (at the transit height no zebra is that close)
+  double vertical_speed_mps = 1.0;    // climb and descent
   double settle_s = 4;                // added to every plan's flight time
-  double dwell_s = 12;                // wait at a viewpoint this long for the flank, then replan
+  double dwell_s = 15;                // wait at a viewpoint this long for the flank, then replan
+  double sight_s = 4;                 // ...but leave after this long without the animal in sight
   double replan_s = 3;                // re-score the plan this often while flying
+  double keep_radius_m = 6;           // a kept plan is dropped when its animal moved farther
   double switch_gain = 1.3;           // a new plan must beat the current one by this factor
   double altitude_weight = 1.5;       // height above an animal counts this much in d
   double fid_margin = 1.0;            // FID used = species flight_initiation_m x this
-  double min_fid_share = 0.8;         // refuse viewpoints with d below this share of the FID
+  double min_fid_share = 0.9;         // refuse viewpoints with d below this share of a FID
   double risk_weight_s = 60;          // seconds of cost per unit of risk
   double flank_tolerance_deg = 22.5;  // another animal's flank counts within this
   double heading_age_s = 20;          // heading weight e^(-age / heading_age_s)
-  double position_age_s = 45;         // positions older than this are not planned on
+  double position_age_s = 120;        // positions older than this are not planned on
   double fov_deg = 24;                // viewing cone for other animals at the viewpoint
+  double view_offset_deg = 12;        // viewpoints also this far round either way (a safer spot)
   double max_overlap_frac = 0.15;     // opportunistic capture: overlap with another box at most
+  bool round_any = true;  // at the viewpoint circle to the flank from any pose (else one class off)
 };
 HerdConfig HerdConfigFromConfig(const Json& config);
 
@@ -72,6 +78,8 @@ struct HerdPlan {
   Pose flank = Pose::kLeft;
   double north_m = 0, east_m = 0, alt_m = 0;  // viewpoint
   double look_rad = 0;                        // bearing from the viewpoint to the animal
+  double animal_n = 0, animal_e = 0;          // where the animal was when planned
+  double offset_rad = 0;                      // off the broadside line (view_offset_deg)
   double gain = 0, cost_s = 0, risk = 0;
   int also_sees = 0;  // other needed flanks from there
   double score() const { return cost_s > 0 ? gain / cost_s : 0; }
@@ -102,6 +110,12 @@ class HerdPlanner {
                                   const SpeciesOfEntry& species, const NeededFlanks& needed,
                                   const DronePose& drone, double t) const;
 
+  // `plan` as it is (its viewpoint kept), while it is still possible: its
+  // individual available and within keep_radius_m of where the plan saw
+  // it, and the viewpoint still outside min_fid_share of every FID.
+  std::optional<HerdPlan> Keep(const HerdPlan& plan, const HerdRoster& roster,
+                               const SpeciesOfEntry& species, double t) const;
+
   // The body-frame command that flies toward `plan`'s viewpoint: high
   // between viewpoints, slower near animals, pushed up and away from any
   // animal whose disturbance distance is inside its FID, yawing toward the
@@ -110,6 +124,9 @@ class HerdPlanner {
                 const DronePose& drone, double max_speed_mps) const;
   // True when the drone is at the viewpoint (horizontal and height).
   bool Arrived(const HerdPlan& plan, const DronePose& drone) const;
+  // True on the last stage_m run along the viewpoint's line of sight (or
+  // at the viewpoint): the plan is kept while it stays possible.
+  bool OnFinalRun(const HerdPlan& plan, const DronePose& drone) const;
 
   // Disturbance distance from a drone at (n, e, alt) to `r` (see above).
   double DisturbanceDistance(const RosterEntry& r, const SpeciesProfile& s, double n, double e,
@@ -128,6 +145,8 @@ class HerdPlanner {
   const HerdConfig& config() const { return cfg_; }
 
  private:
+  // Metres the drone is short of the viewpoint along its line of sight.
+  double Behind(const HerdPlan& plan, const DronePose& drone) const;
   std::optional<HerdPlan> Score(HerdPlan p, const HerdRoster& roster, const SpeciesOfEntry& species,
                                 const NeededFlanks& needed, const DronePose& drone, double t) const;
   HerdConfig cfg_;

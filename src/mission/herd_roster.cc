@@ -26,6 +26,7 @@ RosterConfig RosterConfigFromConfig(const Json& config) {
   c.size_tolerance = GetNumber(s, "size_tolerance", c.size_tolerance, w);
   c.cooldown_s = GetNumber(s, "cooldown_s", c.cooldown_s, w);
   c.position_smoothing = GetNumber(s, "position_smoothing", c.position_smoothing, w);
+  c.heading_smoothing_s = GetNumber(s, "heading_smoothing_s", c.heading_smoothing_s, w);
   for (double v :
        {c.assoc_radius_m, c.assoc_speed_mps, c.max_assoc_gap_s, c.size_tolerance, c.cooldown_s}) {
     if (!(v >= 0) || !std::isfinite(v)) {
@@ -167,7 +168,15 @@ void HerdRoster::Update(const TrackedScene& scene, double t) {
       const Pose p = pf->best();
       if (pf->probs()[static_cast<int>(p)] >= 0.5) {
         const double los = tel->yaw_rad + scene.Bearing(tr);
-        r->heading_rad = Wrap(los + M_PI + static_cast<int>(p) * M_PI / 4);
+        const double seen = Wrap(los + M_PI + static_cast<int>(p) * M_PI / 4);
+        // Circular running mean (heading_smoothing_s): one pose class is
+        // 45 degrees wide and a noisy frame flips to its neighbour.
+        const double a =
+            r->has_heading && cfg_.heading_smoothing_s > 0
+                ? 1 - std::exp(-std::max(0.0, t - r->heading_t) / cfg_.heading_smoothing_s)
+                : 1.0;
+        r->heading_rad = Wrap(r->heading_rad + a * Wrap(seen - r->heading_rad));
+        r->heading_t = t;
         r->has_heading = true;
       }
     }

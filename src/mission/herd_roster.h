@@ -42,6 +42,7 @@ struct RosterConfig {
   double size_tolerance = 0.5;      // apparent heights may differ by this share
   double cooldown_s = 90;           // an individual involved in a disturbance rests this long
   double position_smoothing = 0.3;  // weight of a new ground fix in the running estimate
+  double heading_smoothing_s = 1.5;  // time constant of the heading's circular running mean
 };
 RosterConfig RosterConfigFromConfig(const Json& config);
 
@@ -66,7 +67,7 @@ struct RosterEntry {
   bool has_heading = false;
   double heading_rad = 0;  // 0 = north, clockwise
   double height_m = 0;     // apparent height (box height x range / focal), 0 unknown
-  double first_seen_t = 0, last_seen_t = 0, position_t = 0;
+  double first_seen_t = 0, last_seen_t = 0, position_t = 0, heading_t = 0;
   std::map<Pose, FlankRecord> flanks;
   RosterState state = RosterState::kAvailable;
   double cooldown_until = 0;

@@ -254,7 +254,6 @@ ControlOutput OrbitController::Decide(double t) {
   DronePose dp;
   if (HerdPose(&dp)) {
     HerdDecide(t, dp, &out);
-    if (getenv("DOAC_DEBUG_NOTES")) fprintf(stderr, "%.2f %s | %s | n=%.1f e=%.1f a=%.1f\n", t, StateName(out.state), out.note.c_str(), dp.north_m, dp.east_m, dp.alt_m);
     Opportunistic(t, &out);
     out.cmd = LimitCommand(out.cmd, cfg_);
     last_cmd_ = out.cmd;
@@ -273,7 +272,9 @@ ControlOutput OrbitController::Decide(double t) {
 
   // Disturbance guard first: nothing else matters while animals flee.
   const double target_speed =
-      tr && tr->updated() && tr->hits >= guard_cfg_.min_track_hits ? scene_.SpeedBL(*tr) : -1;
+      tr && tr->updated() && tr->hits >= guard_cfg_.min_track_hits && !scene_.AtFrameEdge(*tr)
+          ? scene_.SpeedBL(*tr)
+          : -1;
   const GuardVerdict g =
       guard_.Update(t, target_speed, scene_.GroupSpeeds(guard_cfg_.min_track_hits));
   if (tr) scene_.Describe(*tr, &out);
@@ -401,7 +402,9 @@ void OrbitController::HerdDecide(double t, const DronePose& dp, ControlOutput* o
   const Track* tr = aim && aim->track_id >= 0 ? scene_.Find(aim->track_id) : nullptr;
   target_ = tr ? tr->id : -1;
   const double target_speed =
-      tr && tr->updated() && tr->hits >= guard_cfg_.min_track_hits ? scene_.SpeedBL(*tr) : -1;
+      tr && tr->updated() && tr->hits >= guard_cfg_.min_track_hits && !scene_.AtFrameEdge(*tr)
+          ? scene_.SpeedBL(*tr)
+          : -1;
   const GuardVerdict g =
       guard_.Update(t, target_speed, scene_.GroupSpeeds(guard_cfg_.min_track_hits));
   if (tr) scene_.Describe(*tr, out);
@@ -413,7 +416,7 @@ void OrbitController::HerdDecide(double t, const DronePose& dp, ControlOutput* o
       backoff_until_ = t + guard_cfg_.backoff_s;
       for (const Track& o : scene_.tracks()) {
         if (o.confirmed() && o.updated() && o.hits >= guard_cfg_.min_track_hits &&
-            scene_.SpeedBL(o) >= guard_cfg_.flee_bl_s) {
+            !scene_.AtFrameEdge(o) && scene_.SpeedBL(o) >= guard_cfg_.flee_bl_s) {
           roster_.CoolDown(roster_.IdOf(o.id), t);
         }
       }
@@ -444,18 +447,30 @@ void OrbitController::HerdDecide(double t, const DronePose& dp, ControlOutput* o
     const bool wanted = std::find(still.begin(), still.end(), plan_->flank) != still.end();
     if (!wanted && !goals_.InBurst(plan_->individual)) plan_.reset();  // collected
   }
-  if (plan_ && arrive_t_ >= 0 && t - arrive_t_ > herd_cfg_.dwell_s &&
+  // At the viewpoint: wait dwell_s for the flank, but only sight_s for an
+  // animal that is not where the roster had it.
+  if (plan_ && arrive_t_ >= 0 && tr && tr->updated()) target_seen_t_ = t;
+  const bool unseen =
+      plan_ && arrive_t_ >= 0 && t - std::max(arrive_t_, target_seen_t_) > herd_cfg_.sight_s;
+  if (plan_ && arrive_t_ >= 0 && (t - arrive_t_ > herd_cfg_.dwell_s || unseen) &&
       !goals_.InBurst(plan_->individual)) {
     given_up_[{plan_->individual, static_cast<int>(plan_->flank)}] = t;
     plan_.reset();
   }
   if (!plan_ || t - plan_t_ >= herd_cfg_.replan_s) {
-    std::optional<HerdPlan> cur =
-        plan_ ? planner_.Rescore(*plan_, roster_, species, needed, dp, t) : std::nullopt;
+    // On the final run or at the viewpoint the plan's place is kept (the
+    // animal turning a little is what waiting there is for); before that
+    // it follows the animal's newest position and heading.
+    const bool committed = plan_ && (arrive_t_ >= 0 || planner_.OnFinalRun(*plan_, dp));
+    std::optional<HerdPlan> cur;
+    if (plan_) {
+      cur = committed ? planner_.Keep(*plan_, roster_, species, t)
+                      : planner_.Rescore(*plan_, roster_, species, needed, dp, t);
+    }
     if (plan_ && !cur && goals_.InBurst(plan_->individual)) cur = plan_;
-    std::optional<HerdPlan> best = planner_.Plan(roster_, species, needed, dp, t);
-    const bool dwelling = arrive_t_ >= 0;
-    if (!cur || (best && !dwelling && best->score() > herd_cfg_.switch_gain * cur->score())) {
+    std::optional<HerdPlan> best;
+    if (!committed || !cur) best = planner_.Plan(roster_, species, needed, dp, t);
+    if (!cur || (best && !committed && best->score() > herd_cfg_.switch_gain * cur->score())) {
       if (!cur || best->individual != cur->individual || best->flank != cur->flank) {
         arrive_t_ = -1;
       }
@@ -487,32 +502,15 @@ void OrbitController::HerdDecide(double t, const DronePose& dp, ControlOutput* o
       out->state = MissionState::kOrient;
       out->cmd.yaw_rate = static_cast<float>(cfg_.yaw_gain * scene_.Bearing(*big));
       out->note = "assessing the herd";
-      if (getenv("DOAC_DEBUG_NOTES")) {
-        int avail = 0, pos = 0, head = 0, need = 0, safe = 0;
-        for (const RosterEntry& r : roster_.entries()) {
-          if (r.state != RosterState::kAvailable) continue;
-          ++avail;
-          if (!r.has_position || t - r.position_t > herd_cfg_.position_age_s) continue;
-          ++pos;
-          if (!r.has_heading) continue;
-          ++head;
-          for (Pose f : Needed(r, t)) {
-            ++need;
-            HerdPlan v = planner_.Viewpoint(r, f);
-            if (planner_.ClosestShare(roster_, species, v.north_m, v.east_m, v.alt_m) >= herd_cfg_.min_fid_share) ++safe;
-          }
-        }
-        out->note += " a" + std::to_string(avail) + " p" + std::to_string(pos) + " h" + std::to_string(head) + " n" + std::to_string(need) + " s" + std::to_string(safe);
-      }
     } else if (near) {
       // Back to where the herd was: from the transit height, far enough for
       // the camera to see it (the view's centre line meets the ground there).
-      const double view = herd_cfg_.transit_alt_m /
-                          std::tan(std::max(0.2, -scene_.frame().telemetry->gimbal_pitch_deg *
-                                                     M_PI / 180));
+      const double view =
+          herd_cfg_.transit_alt_m /
+          std::tan(std::max(0.2, -scene_.frame().telemetry->gimbal_pitch_deg * M_PI / 180));
       const double look = std::atan2(near->east_m - dp.east_m, near->north_m - dp.north_m);
-      const double speed = std::clamp(0.3 * (near_d - view), -herd_cfg_.near_speed_mps,
-                                      herd_cfg_.transit_speed_mps);
+      const double speed =
+          std::clamp(0.3 * (near_d - view), -herd_cfg_.near_speed_mps, herd_cfg_.transit_speed_mps);
       const double turn = std::remainder(look - dp.yaw_rad, 2 * M_PI);
       out->state = MissionState::kSearch;
       out->cmd.forward = static_cast<float>(speed * std::cos(turn));
@@ -539,8 +537,25 @@ void OrbitController::HerdDecide(double t, const DronePose& dp, ControlOutput* o
     if (tr && tr->updated()) {
       out->cmd.yaw_rate = static_cast<float>(cfg_.yaw_gain * scene_.Bearing(*tr));
       FrameVertically(scene_.ControlBox(*tr), scene_.Range(*tr), out);
+      // Framing never takes it below the viewpoint (closer to the herd).
+      if (out->cmd.vertical > 0 && dp.alt_m < plan_->alt_m - 0.5) out->cmd.vertical = 0;
     }
     out->note = "at viewpoint " + what;
+    // The animal stands a pose off the wanted flank (its heading was a
+    // class out, or it turned): circle round it to the flank, as the
+    // one-by-one profile does, while that keeps clear of every FID.
+    const PoseFusion* f = tr && tr->updated() ? scene_.Fusion(tr->id) : nullptr;
+    if (f && f->count() >= scene_.pose_config().min_obs && !goals_.InBurst(plan_->individual)) {
+      const int off = (static_cast<int>(f->best()) - static_cast<int>(plan_->flank) + 8) % 8;
+      if (off != 0 && (herd_cfg_.round_any || off == 1 || off == 7) &&
+          planner_.ClosestShare(roster_, species, dp.north_m, dp.east_m, dp.alt_m, t) >=
+              herd_cfg_.min_fid_share) {
+        Orient(*tr, scene_.Range(*tr), scene_.Bearing(*tr), out);
+        out->state = MissionState::kApproach;
+        if (out->cmd.vertical > 0 && dp.alt_m < plan_->alt_m - 0.5) out->cmd.vertical = 0;
+        out->note = "at viewpoint " + what + ": round to the flank";
+      }
+    }
   } else {
     out->state = MissionState::kOrient;
     out->note = "to viewpoint " + what + " (sees " + std::to_string(plan_->also_sees) + " more)";

@@ -108,7 +108,7 @@ class OrbitController : public Controller {
   HerdRoster roster_;
   HerdPlanner planner_;
   std::optional<HerdPlan> plan_;
-  double plan_t_ = -1e9, arrive_t_ = -1;
+  double plan_t_ = -1e9, arrive_t_ = -1, target_seen_t_ = -1;
   std::map<std::pair<int, int>, double> given_up_;  // (individual, flank) -> when
   bool guard_was_active_ = false;
   double backoff_until_ = -1;

@@ -39,7 +39,9 @@ void TrackedScene::UpdateEgo(const FrameInput& frame, const Command& last_cmd) {
     ego_.forward = static_cast<float>(t.vn * c + t.ve * s);
     ego_.lateral = static_cast<float>(-t.vn * s + t.ve * c);
     ego_.vertical = static_cast<float>(t.vd);
-    if (ego_source_ == EgoSource::kTelemetry && has_prev_yaw_ && frame.t > prev_t_) {
+    // The yaw rate the vehicle really flew, from successive headings (the
+    // command's is what it was told; the airframe lags it).
+    if (has_prev_yaw_ && frame.t > prev_t_) {
       ego_.yaw_rate =
           static_cast<float>(std::remainder(t.yaw_rad - prev_yaw_, 2 * M_PI) / (frame.t - prev_t_));
     }
@@ -55,7 +57,7 @@ CameraMotion TrackedScene::Camera() const {
   // from the centre. A camera pitched down by p (telemetry's gimbal pitch)
   // sees forward flight partly across its axis (the scene slides down the
   // image by f v sin p / r) and climbing as the scene sliding down too
-  // (f v_up cos p / r); a yaw turns it by cos p.
+  // (f v_up cos p / r); a yaw moves it by f cos p - y sin p per radian.
   const double pitch = frame_.telemetry ? -frame_.telemetry->gimbal_pitch_deg * M_PI / 180 : 0;
   const double cp = std::cos(pitch), sp = std::sin(pitch);
   return [this, cp, sp](const Track& tr, double dt) {
@@ -64,7 +66,9 @@ CameraMotion TrackedScene::Camera() const {
     const double inv = std::isfinite(range) && range > 0.1 ? 1.0 / range : 0.0;
     const double x = b.cx() - 0.5 * frame_.width, y = b.cy() - 0.5 * frame_.height;
     const double along = (ego_.forward * cp + ego_.vertical * sp) * inv;
-    const double vx = -focal_px_ * (ego_.yaw_rate * cp + ego_.lateral * inv) + x * along;
+    // A yaw moves a point f cos(p) - y sin(p) pixels per radian: less below the centre.
+    const double vx =
+        -ego_.yaw_rate * (focal_px_ * cp - y * sp) - focal_px_ * ego_.lateral * inv + x * along;
     const double vy = focal_px_ * (ego_.forward * sp - ego_.vertical * cp) * inv + y * along;
     return std::make_pair(vx * dt, vy * dt);
   };
@@ -120,10 +124,18 @@ double TrackedScene::ImageVxBL(const Track& t) const {
 
 double TrackedScene::SpeedBL(const Track& t) const { return SpeedBodyLengths(t); }
 
+bool TrackedScene::AtFrameEdge(const Track& t) const {
+  const Box& b = t.det.box;
+  const double m = 0.01 * std::min(frame_.width, frame_.height);
+  return b.x1 <= m || b.y1 <= m || b.x2 >= frame_.width - m || b.y2 >= frame_.height - m;
+}
+
 std::vector<double> TrackedScene::GroupSpeeds(int min_hits) const {
   std::vector<double> out;
   for (const Track& t : tracker_.tracks()) {
-    if (t.confirmed() && t.updated() && t.hits >= min_hits) out.push_back(SpeedBL(t));
+    if (t.confirmed() && t.updated() && t.hits >= min_hits && !AtFrameEdge(t)) {
+      out.push_back(SpeedBL(t));
+    }
   }
   return out;
 }

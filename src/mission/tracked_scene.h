@@ -28,10 +28,11 @@ class TrackedScene {
   // to fly since the previous frame: the tracker shifts its predictions by
   // the image motion that causes, so ids survive fast turns and track
   // velocities are the animals' own. mission.ego_motion chooses the source:
-  // "commands" (default; telemetry velocities replace the commanded ones
-  // when present), "telemetry" (only what the vehicle reports, yaw rate from
-  // successive headings) or "none" (recorded video, which does not move
-  // when the controller commands).
+  // "commands" (default; telemetry with a local position replaces the
+  // commanded velocities and yaw rate with what the vehicle reports, the
+  // yaw rate from successive headings), "telemetry" (only what the vehicle
+  // reports) or "none" (recorded video, which does not move when the
+  // controller commands).
   void Update(const FrameInput& frame, const Command& last_cmd);
 
   // This scene at time `t` (the frames' clock) with no new frame: the
@@ -58,7 +59,12 @@ class TrackedScene {
   double Bearing(const Track& t) const;    // rad, clockwise +
   double SpeedBL(const Track& t) const;    // body lengths per second, ego motion removed
   double ImageVxBL(const Track& t) const;  // horizontal part of SpeedBL, signed
-  // Speeds of the confirmed, seen tracks with enough hits for the guard.
+  // True when this frame's box of `t` touches the frame edge: it is cut
+  // off, so its size and centre move as the animal enters or leaves the
+  // view, and its image speed means nothing.
+  bool AtFrameEdge(const Track& t) const;
+  // Speeds of the confirmed, seen tracks with enough hits for the guard
+  // (boxes at the frame edge left out).
   std::vector<double> GroupSpeeds(int min_hits) const;
 
   // The reason `t` qualifies for a capture right now, or "": seen this
