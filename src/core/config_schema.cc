@@ -373,7 +373,7 @@ Schema Build() {
           "individuals out of sight longer are not re-associated by position"));
   key(Num("mission.roster.size_tolerance", 0.5, In(0, 10), "",
           "apparent heights of a re-found track may differ by this share"));
-  key(Num("mission.roster.cooldown_s", 90, In(0, 86400), kS,
+  key(Num("mission.roster.cooldown_s", 30, In(0, 86400), kS,
           "an individual involved in a disturbance is left alone this long"));
   key(Num("mission.roster.heading_smoothing_s", 1.5, In(0, 3600), kS,
           "time constant of each individual's heading (circular running mean of its poses)"));

@@ -66,6 +66,14 @@ struct ControlOutput {
   std::vector<CaptureDecision> also_captured;
   // A disturbance back-off started on this frame (counted in summaries).
   bool backoff = false;
+  // The herd survey's current viewpoint (mission/herd_planner.h): where
+  // the drone is flying to see `flank` of roster individual `individual`.
+  struct Viewpoint {
+    double lat_deg = 0, lon_deg = 0;
+    Pose flank = Pose::kLeft;
+    int individual = -1;
+  };
+  std::optional<Viewpoint> viewpoint;
   std::string note;  // why, in a few words ("flee: holding", "orbit cw", ...)
 };
 

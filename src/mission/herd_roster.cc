@@ -4,12 +4,12 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/geo.h"
 #include "mission/tracked_scene.h"
 
 namespace doac {
 namespace {
 
-constexpr double kEarthRadiusM = 6371008.8;
 constexpr double kDeg = M_PI / 180.0;
 
 double Wrap(double a) { return std::remainder(a, 2 * M_PI); }
@@ -56,13 +56,18 @@ HerdRoster::HerdRoster(const RosterConfig& cfg, const CameraConfig& camera,
     : cfg_(cfg), camera_(camera), errors_(errors) {}
 
 void HerdRoster::ToLocal(double lat, double lon, double* n, double* e) const {
-  *n = (lat - origin_lat_) * kDeg * kEarthRadiusM;
-  *e = (lon - origin_lon_) * kDeg * kEarthRadiusM * std::cos(origin_lat_ * kDeg);
+  GeoToLocal(origin_lat_, origin_lon_, lat, lon, n, e);
 }
 
 bool HerdRoster::DronePosition(const Telemetry& tel, double* north_m, double* east_m) const {
   if (!has_origin_ || !tel.has_gps) return false;
   ToLocal(tel.lat_deg, tel.lon_deg, north_m, east_m);
+  return true;
+}
+
+bool HerdRoster::ToLatLon(double north_m, double east_m, double* lat_deg, double* lon_deg) const {
+  if (!has_origin_) return false;
+  LocalToGeo(origin_lat_, origin_lon_, north_m, east_m, lat_deg, lon_deg);
   return true;
 }
 
@@ -155,8 +160,7 @@ void HerdRoster::Update(const TrackedScene& scene, double t) {
       const double a = r->has_position ? cfg_.position_smoothing : 1.0;
       r->north_m += a * (n - r->north_m);
       r->east_m += a * (e - r->east_m);
-      r->lat_deg = origin_lat_ + r->north_m / kEarthRadiusM / kDeg;
-      r->lon_deg = origin_lon_ + r->east_m / (kEarthRadiusM * std::cos(origin_lat_ * kDeg)) / kDeg;
+      LocalToGeo(origin_lat_, origin_lon_, r->north_m, r->east_m, &r->lat_deg, &r->lon_deg);
       r->uncertainty_m = fix->uncertainty_m;
       r->has_position = true;
       r->position_t = t;

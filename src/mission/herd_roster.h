@@ -40,7 +40,7 @@ struct RosterConfig {
   double assoc_speed_mps = 1.0;     // ...plus this much per second out of sight
   double max_assoc_gap_s = 60;      // an entry out of sight longer is not re-associated by position
   double size_tolerance = 0.5;      // apparent heights may differ by this share
-  double cooldown_s = 90;           // an individual involved in a disturbance rests this long
+  double cooldown_s = 30;           // an individual involved in a disturbance rests this long
   double position_smoothing = 0.3;  // weight of a new ground fix in the running estimate
   double heading_smoothing_s = 1.5;  // time constant of the heading's circular running mean
 };
@@ -104,6 +104,9 @@ class HerdRoster {
   // false before the first fix.
   bool DronePosition(const Telemetry& tel, double* north_m, double* east_m) const;
   bool has_origin() const { return has_origin_; }
+  // Latitude and longitude of a point of the roster's frame; false before
+  // the first fix.
+  bool ToLatLon(double north_m, double east_m, double* lat_deg, double* lon_deg) const;
 
   // roster.json: {"individuals": [{id, class, track_ids, state, position
   // {north_m, east_m, lat_deg, lon_deg, uncertainty_m} or null, heading_deg

@@ -529,6 +529,12 @@ void OrbitController::HerdDecide(double t, const DronePose& dp, ControlOutput* o
     return;
   }
   out->cmd = planner_.Steer(*plan_, roster_, species, dp, cfg_.max_speed_mps);
+  ControlOutput::Viewpoint vp;
+  if (roster_.ToLatLon(plan_->north_m, plan_->east_m, &vp.lat_deg, &vp.lon_deg)) {
+    vp.flank = plan_->flank;
+    vp.individual = plan_->individual;
+    out->viewpoint = vp;
+  }
   const std::string what = "#" + std::to_string(plan_->individual) + " " + PoseName(plan_->flank);
   if (arrive_t_ < 0 && planner_.Arrived(*plan_, dp)) arrive_t_ = t;
   if (arrive_t_ >= 0) {

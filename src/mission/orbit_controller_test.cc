@@ -563,6 +563,7 @@ TEST_F(OrbitTest, EgoMotionFromTelemetryHeadings) {
       Telemetry tel;
       tel.has_local = true;
       tel.yaw_rad = 0.2 * i / 30;
+      tel.gimbal_pitch_deg = 0;  // the image slides as a level camera's does
       fr.telemetry = tel;
       holds += c_->Step(fr).state == MissionState::kHold;
     }

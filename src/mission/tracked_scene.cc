@@ -40,12 +40,20 @@ void TrackedScene::UpdateEgo(const FrameInput& frame, const Command& last_cmd) {
     ego_.lateral = static_cast<float>(-t.vn * s + t.ve * c);
     ego_.vertical = static_cast<float>(t.vd);
     // The yaw rate the vehicle really flew, from successive headings (the
-    // command's is what it was told; the airframe lags it).
-    if (has_prev_yaw_ && frame.t > prev_t_) {
+    // command's is what it was told; the airframe lags it). With commands
+    // as the source only across a fresh report (a vehicle that reports
+    // slower than the frames come repeats its heading): over its own time.
+    const bool fresh = t.t > prev_tel_t_;
+    if (ego_source_ == EgoSource::kTelemetry && has_prev_yaw_ && frame.t > prev_t_) {
       ego_.yaw_rate =
           static_cast<float>(std::remainder(t.yaw_rad - prev_yaw_, 2 * M_PI) / (frame.t - prev_t_));
+    } else if (ego_source_ == EgoSource::kCommands && has_prev_yaw_ && fresh &&
+               t.t - prev_tel_t_ < 0.2 && frame.t > prev_t_) {
+      ego_.yaw_rate =
+          static_cast<float>(std::remainder(t.yaw_rad - prev_yaw_, 2 * M_PI) / (t.t - prev_tel_t_));
     }
     prev_yaw_ = t.yaw_rad;
+    prev_tel_t_ = t.t;
     has_prev_yaw_ = true;
   }
   prev_t_ = frame.t;

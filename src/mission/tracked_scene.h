@@ -108,7 +108,7 @@ class TrackedScene {
   double focal_px_ = 1;
   Command ego_;  // body-frame motion since the last frame
   enum class EgoSource { kCommands, kTelemetry, kNone } ego_source_ = EgoSource::kCommands;
-  double prev_yaw_ = 0, prev_t_ = 0;
+  double prev_yaw_ = 0, prev_t_ = 0, prev_tel_t_ = -1e18;
   bool has_prev_yaw_ = false;
 };
 

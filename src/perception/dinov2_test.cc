@@ -101,11 +101,15 @@ TEST(Dinov2Test, Bf16StaysCloseToFloat) {
   Dinov2Options o;
   o.bf16 = true;
   Dinov2 bf16(w, o);
-  torch::Tensor x = Input(2, 224, 224, 14);
+  torch::Tensor x = Input(8, 224, 224, 14);
   torch::Tensor a = f32.Logits(x), b = bf16.Logits(x);
-  const double range = a.abs().max().item<double>();
   EXPECT_GT(MaxAbsDiff(a, b), 0);  // really ran in bf16
-  EXPECT_LT(MaxAbsDiff(a, b), 0.05 * range);
+  // bf16 keeps 8 bits of mantissa, and how its kernels accumulate differs
+  // by processor (AMX, AVX512-BF16, emulated): each crop's logits must
+  // point the same way (cosine) and pick the same class.
+  const torch::Tensor cos = torch::cosine_similarity(a, b, 1);
+  EXPECT_GT(cos.min().item<double>(), 0.99) << cos;
+  EXPECT_TRUE(torch::equal(a.argmax(1), b.argmax(1))) << a << b;
 }
 
 // int8 logits stay close to float32 and pick the same class on nearly every

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/geo.h"
 #include "mission/ground_position.h"
 #include "sim/world.h"
 
@@ -103,6 +104,18 @@ void GroundTruthObserver::OnFrame(const FrameEvent& e) {
   if (outside && !outside_fence_) ++tally_.geofence_violations;
   outside_fence_ = outside;
   if (truth_csv_) {
+    if (e.output && e.output->viewpoint) {
+      // Each planned viewpoint once (a plan re-scored in place moves a little).
+      const ControlOutput::Viewpoint& v = *e.output->viewpoint;
+      double n = 0, east = 0;
+      GeoToLocal(w.config().origin.lat_deg, w.config().origin.lon_deg, v.lat_deg, v.lon_deg, &n,
+                 &east);
+      const Eigen::Vector2d at(n, east);
+      if (pic_.viewpoints.empty() || pic_.viewpoints.back().flank != v.flank ||
+          (pic_.viewpoints.back().pos - at).norm() > 3.0) {
+        pic_.viewpoints.push_back({at, v.flank});
+      }
+    }
     if (e.tick % 15 == 1) pic_.path.push_back({w.t(), d.pos, d.yaw});
     if (e.tick % 30 == 1) {
       for (const auto& a : w.animals()) pic_.animal_paths[a.id].push_back(a.pos);

@@ -230,6 +230,13 @@ cv::Mat RenderTrajectory(const TrajectoryPicture& pic, int size_px) {
     cv::drawMarker(img, px(c.drone.x(), c.drone.y()), col,
                    c.usable ? cv::MARKER_STAR : cv::MARKER_TILTED_CROSS, 12, 2);
   }
+  for (const auto& v : pic.viewpoints) {
+    const cv::Point c = px(v.pos.x(), v.pos.y());
+    const cv::Scalar col(160, 40, 160);
+    cv::circle(img, c, 7, col, 2, cv::LINE_AA);
+    const char* f = v.flank == Pose::kLeft ? "L" : v.flank == Pose::kRight ? "R" : "?";
+    cv::putText(img, f, c + cv::Point(9, 5), cv::FONT_HERSHEY_SIMPLEX, 0.5, col, 1, cv::LINE_AA);
+  }
   // Scale bar and legend.
   const double bar_m = span > 200 ? 50 : span > 60 ? 20 : 5;
   const cv::Point b0(20, size_px - 20), b1(20 + static_cast<int>(bar_m * s), size_px - 20);
@@ -240,6 +247,11 @@ cv::Mat RenderTrajectory(const TrajectoryPicture& pic, int size_px) {
               cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::putText(img, "captures: green star = usable, red x = not usable", cv::Point(10, 40),
               cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  if (!pic.viewpoints.empty()) {
+    cv::putText(img, "planned viewpoints: purple circle, L/R = the flank it was for",
+                cv::Point(10, 60), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
+  }
   return img;
 }
 

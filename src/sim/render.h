@@ -30,8 +30,15 @@ struct TrajectoryCapture {
   Eigen::Vector2d animal{0, 0};
   bool usable = false;
 };
+// A viewpoint the herd survey planned: where, and for which flank.
+struct TrajectoryViewpoint {
+  Eigen::Vector2d pos{0, 0};  // north, east (m)
+  Pose flank = Pose::kLeft;
+};
+
 struct TrajectoryPicture {
   std::vector<TrajectoryPoint> path;
+  std::vector<TrajectoryViewpoint> viewpoints;
   std::vector<std::vector<Eigen::Vector2d>> animal_paths;  // by animal id
   std::vector<Animal> animals_final;
   std::vector<Bush> bushes;
