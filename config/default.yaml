@@ -160,7 +160,7 @@ mission:
     assoc_speed_mps: 1.0          # ...plus this much per second it was out of sight; m/s in [0, 100]
     max_assoc_gap_s: 60.0         # individuals out of sight longer are not re-associated by position; s in [0, 86400]
     size_tolerance: 0.5           # apparent heights of a re-found track may differ by this share; in [0, 10]
-    cooldown_s: 90.0              # an individual involved in a disturbance is left alone this long; s in [0, 86400]
+    cooldown_s: 30.0              # an individual involved in a disturbance is left alone this long; s in [0, 86400]
     heading_smoothing_s: 1.5      # time constant of each individual's heading (circular running mean of its poses); s in [0, 3600]
     position_smoothing: 0.3       # weight of each new ground fix in an individual's position; in (0, 1]
 
