@@ -127,6 +127,7 @@ mission:
   herd:
     enabled: true                 # plan the whole herd; false: one animal at a time, largest first
     capture_range_m: 20.0         # slant distance from a viewpoint to its animal; m in (0, 1000]
+    max_fill: 0.6                 # a tall animal's viewpoint is moved out until it fills at most this share of the frame's height; in (0, 1]
     view_depression_deg: 34.0     # camera depression at a viewpoint (sets its height); deg in (0, 90]
     transit_alt_m: 20.0           # height between viewpoints (above every FID with altitude_weight); m in (0, 10000]
     descend_radius_m: 10.0        # leave the transit height this far from the viewpoint; m in [0, 1000]

@@ -312,6 +312,9 @@ Schema Build() {
            "plan the whole herd; false: one animal at a time, largest first"));
   key(Num("mission.herd.capture_range_m", 20, Above(0, 1000), kM,
           "slant distance from a viewpoint to its animal"));
+  key(Num("mission.herd.max_fill", 0.6, Above(0, 1), "",
+          "a tall animal's viewpoint is moved out until it fills at most this share of the "
+          "frame's height"));
   key(Num("mission.herd.view_depression_deg", 34, Above(0, 90), kDeg,
           "camera depression at a viewpoint (sets its height)"));
   key(Num("mission.herd.transit_alt_m", 20, Above(0, 10000), kM,

@@ -25,6 +25,7 @@ HerdConfig HerdConfigFromConfig(const Json& config) {
   c.round_any = GetBool(s, "round_any", c.round_any, w);
   auto num = [&](const char* k, double* v) { *v = GetNumber(s, k, *v, w); };
   num("capture_range_m", &c.capture_range_m);
+  num("max_fill", &c.max_fill);
   num("view_depression_deg", &c.view_depression_deg);
   num("transit_alt_m", &c.transit_alt_m);
   num("descend_radius_m", &c.descend_radius_m);
@@ -109,10 +110,14 @@ HerdPlan HerdPlanner::Viewpoint(const RosterEntry& r, Pose flank, double offset_
   // Line of sight that shows `flank`: heading minus the flank's relative azimuth.
   p.look_rad = Wrap(r.heading_rad - FlankRel(flank) + offset_rad);
   const double dep = cfg_.view_depression_deg * kDeg;
-  const double horiz = cfg_.capture_range_m * std::cos(dep);
+  double range = cfg_.capture_range_m;
+  if (focal_px_ > 0 && frame_h_ > 0 && r.height_m > 0) {
+    range = std::max(range, focal_px_ * r.height_m / (cfg_.max_fill * frame_h_));
+  }
+  const double horiz = range * std::cos(dep);
   p.north_m = r.north_m - horiz * std::cos(p.look_rad);
   p.east_m = r.east_m - horiz * std::sin(p.look_rad);
-  p.alt_m = cfg_.capture_range_m * std::sin(dep) + 0.5 * std::max(r.height_m, 1.0);
+  p.alt_m = range * std::sin(dep) + 0.5 * std::max(r.height_m, 1.0);
   return p;
 }
 

@@ -44,6 +44,7 @@ namespace doac {
 struct HerdConfig {
   bool enabled = true;              // plan the herd (needs GPS telemetry); false: one by one
   double capture_range_m = 20;      // slant distance from a viewpoint to its animal
+  double max_fill = 0.6;            // ...farther for an animal that would fill more of the frame
   double view_depression_deg = 34;  // camera depression at the viewpoint
   double transit_alt_m = 20;        // height between viewpoints
   double descend_radius_m = 10;     // start descending this far from the viewpoint
@@ -142,6 +143,12 @@ class HerdPlanner {
   // turned by `offset_rad` around the animal off the broadside line.
   HerdPlan Viewpoint(const RosterEntry& r, Pose flank, double offset_rad = 0) const;
 
+  // The camera's focal length and frame height (px): a tall animal's
+  // viewpoint is moved out until it fills at most max_fill of the frame.
+  void SetCamera(double focal_px, int frame_h) {
+    focal_px_ = focal_px;
+    frame_h_ = frame_h;
+  }
   const HerdConfig& config() const { return cfg_; }
 
  private:
@@ -150,6 +157,8 @@ class HerdPlanner {
   std::optional<HerdPlan> Score(HerdPlan p, const HerdRoster& roster, const SpeciesOfEntry& species,
                                 const NeededFlanks& needed, const DronePose& drone, double t) const;
   HerdConfig cfg_;
+  double focal_px_ = 0;
+  int frame_h_ = 0;
 };
 
 }  // namespace doac

@@ -272,3 +272,25 @@ TEST(HerdBackOff, ClimbsRetreatsAndRestsTheAnimalsWhenTracksStartFleeing) {
 
 }  // namespace
 }  // namespace doac
+
+namespace doac {
+namespace {
+
+TEST(HerdPlanner, ATallAnimalIsViewedFromFarther) {
+  HerdPlanner p(HerdConfig{});
+  RosterEntry zebra, giraffe;
+  zebra.height_m = 1.5;
+  giraffe.height_m = 5.0;
+  for (RosterEntry* r : {&zebra, &giraffe}) r->has_position = r->has_heading = true;
+  const double z0 = std::hypot(p.Viewpoint(zebra, Pose::kLeft).north_m,
+                               p.Viewpoint(zebra, Pose::kLeft).east_m);
+  p.SetCamera(7166, 2160);  // 30-degree zoom on a 4K frame
+  const HerdPlan z = p.Viewpoint(zebra, Pose::kLeft), g = p.Viewpoint(giraffe, Pose::kLeft);
+  EXPECT_NEAR(std::hypot(z.north_m, z.east_m), z0, 1e-9);  // a zebra fits at 20 m
+  // 5 m tall at 60 % of 2160 px: 7166 x 5 / 1296 = 27.6 m away (slant).
+  const double slant = std::hypot(std::hypot(g.north_m, g.east_m), g.alt_m - 2.5);
+  EXPECT_NEAR(slant, 7166 * 5.0 / (0.6 * 2160), 0.05);
+}
+
+}  // namespace
+}  // namespace doac

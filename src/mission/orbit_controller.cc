@@ -437,6 +437,7 @@ void OrbitController::HerdDecide(double t, const DronePose& dp, ControlOutput* o
   }
   guard_was_active_ = false;
 
+  planner_.SetCamera(scene_.focal_px(), scene_.frame().height);
   auto species = [this](const RosterEntry& r) -> const SpeciesProfile& {
     return SpeciesOfEntry(r);
   };
