@@ -254,13 +254,18 @@ ControlOutput OrbitController::Decide(double t) {
   DronePose dp;
   if (HerdPose(&dp)) {
     HerdDecide(t, dp, &out);
-    Opportunistic(t, &out);
-    out.cmd = LimitCommand(out.cmd, cfg_);
-    last_cmd_ = out.cmd;
-    last_t_ = t;
-    has_last_t_ = true;
-    return out;
+  } else {
+    OneAtATime(t, &out);
   }
+  Opportunistic(t, &out);
+  out.cmd = LimitCommand(out.cmd, cfg_);
+  last_cmd_ = out.cmd;
+  last_t_ = t;
+  has_last_t_ = true;
+  return out;
+}
+
+void OrbitController::OneAtATime(double t, ControlOutput* out) {
   // Keep the target while its track lives; give up when lost too long.
   const Track* tr = target_ >= 0 ? scene_.Find(target_) : nullptr;
   if (target_ >= 0 &&
@@ -277,35 +282,29 @@ ControlOutput OrbitController::Decide(double t) {
           : -1;
   const GuardVerdict g =
       guard_.Update(t, target_speed, scene_.GroupSpeeds(guard_cfg_.min_track_hits));
-  if (tr) scene_.Describe(*tr, &out);
+  if (tr) scene_.Describe(*tr, out);
   if (g.active) {
-    out.state = MissionState::kHold;
-    out.cmd = g.cmd;
-    out.note = "guard: " + g.reason;
+    out->state = MissionState::kHold;
+    out->cmd = g.cmd;
+    out->note = "guard: " + g.reason;
     // Time spent holding does not count against the target's timeout.
     if (has_last_t_ && t > last_t_) target_start_t_ += t - last_t_;
   } else if (!tr) {
-    Search(&out);
+    Search(out);
   } else if (!tr->updated()) {
     // Briefly lost (occluded): hold, looking where it should be.
-    out.state = approaching_ ? MissionState::kApproach : MissionState::kOrient;
-    out.cmd.yaw_rate = static_cast<float>(cfg_.yaw_gain * out.target_bearing_rad);
-    out.note = "target lost: waiting";
+    out->state = approaching_ ? MissionState::kApproach : MissionState::kOrient;
+    out->cmd.yaw_rate = static_cast<float>(cfg_.yaw_gain * out->target_bearing_rad);
+    out->note = "target lost: waiting";
   } else {
     if (goals_.Update(Rid(*tr), t)) FlankDone(*tr, t);  // a burst ran out of time
     if (target_ < 0) {
-      out.state = MissionState::kSearch;
-      out.note = "flanks done: next animal";
+      out->state = MissionState::kSearch;
+      out->note = "flanks done: next animal";
     } else {
-      Pursue(*tr, t, &out);
+      Pursue(*tr, t, out);
     }
   }
-  Opportunistic(t, &out);
-  out.cmd = LimitCommand(out.cmd, cfg_);
-  last_cmd_ = out.cmd;
-  last_t_ = t;
-  has_last_t_ = true;
-  return out;
 }
 
 // --- Herd survey -----------------------------------------------------------

@@ -65,6 +65,8 @@ class OrbitController : public Controller {
  private:
   // Everything Step does after the scene took the frame, at time `t`.
   ControlOutput Decide(double t);
+  // The one-at-a-time profile (no GPS, or mission.herd.enabled false).
+  void OneAtATime(double t, ControlOutput* out);
   void Search(ControlOutput* out) const;
   // Chooses the next target; false when there is none.
   bool PickTarget(double t);
