@@ -137,9 +137,9 @@ SpeciesProfile OrbitController::Aim(const Track& t) const {
   return s.WithGoals(goals_.Goals(Rid(t), s));
 }
 
-bool OrbitController::Framed(const Box& b) const {
+bool OrbitController::Framed(const Box& b, double margin_scale) const {
   const FrameInput& f = scene_.frame();
-  const double m = cfg_.edge_margin_frac * std::min(f.width, f.height);
+  const double m = margin_scale * cfg_.edge_margin_frac * std::min(f.width, f.height);
   return b.x1 >= m && b.y1 >= m && b.x2 <= f.width - m && b.y2 <= f.height - m;
 }
 
@@ -369,7 +369,8 @@ void OrbitController::Opportunistic(double t, ControlOutput* out) {
     const std::vector<Pose> goals = goals_.Goals(rid, s);
     if (goals.empty() || !goals_.Ready(rid, t)) continue;
     const std::string reason = scene_.CaptureReason(tr, s.WithGoals(goals));
-    if (reason.empty() || !Framed(tr.det.box) || Overlap(tr) > herd_cfg_.max_overlap_frac) continue;
+    if (reason.empty() || !Framed(tr.det.box, 2.0) || Overlap(tr) > herd_cfg_.max_overlap_frac)
+      continue;
     CaptureDecision c = scene_.MakeCapture(tr, reason);
     c.individual = rid;
     c.target = plan_ && plan_->individual == rid;

@@ -83,7 +83,9 @@ class OrbitController : public Controller {
   // The target's species with its surfaces narrowed to its current goals.
   SpeciesProfile Aim(const Track& t) const;
   // True when `b` is clear of every frame edge by edge_margin_frac.
-  bool Framed(const Box& b) const;
+  // (`margin_scale` times it: opportunistic captures keep twice the margin,
+  // since nobody frames an animal that is not the target.)
+  bool Framed(const Box& b, double margin_scale = 1.0) const;
   // Near the top or bottom edge: climb or descend to centre the box.
   void FrameVertically(const Box& b, double range, ControlOutput* out) const;
   bool FillsFrame(const Box& b) const;
