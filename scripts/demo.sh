@@ -11,7 +11,8 @@ t1=$(date +%s)
 BUILD_DIR="$BUILD_DIR" TARGETS=doac scripts/build.sh
 t2=$(date +%s)
 OUT=${OUT:-out/demo}
-"$BUILD_DIR/doac" sim --out "$OUT" "$@"
+# A five-minute survey of the built-in 12-zebra herd (the default flight is 120 s).
+"$BUILD_DIR/doac" sim --duration 300 --out "$OUT" "$@"
 t3=$(date +%s)
 echo "demo: report at $OUT/report.md"
 echo "demo: set-up $((t1 - t0)) s, build $((t2 - t1)) s, mission $((t3 - t2)) s"
