@@ -14,11 +14,15 @@ Box Box::Clipped(int width, int height) const {
   return b;
 }
 
-float IoU(const Box& a, const Box& b) {
+float IntersectionArea(const Box& a, const Box& b) {
   const float iw = std::min(a.x2, b.x2) - std::max(a.x1, b.x1);
   const float ih = std::min(a.y2, b.y2) - std::max(a.y1, b.y1);
-  if (iw <= 0 || ih <= 0) return 0.f;
-  const float inter = iw * ih;
+  return iw > 0 && ih > 0 ? iw * ih : 0.f;
+}
+
+float IoU(const Box& a, const Box& b) {
+  const float inter = IntersectionArea(a, b);
+  if (inter <= 0) return 0.f;
   const float uni = a.area() + b.area() - inter;
   return uni > 0 ? inter / uni : 0.f;
 }
@@ -49,9 +53,9 @@ Pose MirrorPose(Pose p) {
 }
 
 const std::array<Pose, kNumPoses>& AllPoses() {
-  static const std::array<Pose, kNumPoses> all = {Pose::kFront,     Pose::kFrontLeft, Pose::kLeft,
-                                                  Pose::kBackLeft,  Pose::kBack,      Pose::kBackRight,
-                                                  Pose::kRight,     Pose::kFrontRight};
+  static const std::array<Pose, kNumPoses> all = {
+      Pose::kFront, Pose::kFrontLeft, Pose::kLeft,  Pose::kBackLeft,
+      Pose::kBack,  Pose::kBackRight, Pose::kRight, Pose::kFrontRight};
   return all;
 }
 

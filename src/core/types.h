@@ -25,6 +25,8 @@ struct Box {
   Box Clipped(int width, int height) const;
 };
 
+// Area both boxes cover; 0 when they do not overlap.
+float IntersectionArea(const Box& a, const Box& b);
 // Intersection over union; 0 when either box is empty.
 float IoU(const Box& a, const Box& b);
 
@@ -65,27 +67,27 @@ Pose ArgMax(const PoseProbs& p);
 struct Detection {
   Box box;
   float conf = 0;
-  int cls = 0;                     // detector class id
-  std::optional<PoseProbs> pose;   // absent when no pose model ran on it
-  int track_id = -1;               // set by the tracker; -1 = untracked
+  int cls = 0;                    // detector class id
+  std::optional<PoseProbs> pose;  // absent when no pose model ran on it
+  int track_id = -1;              // set by the tracker; -1 = untracked
 };
 
 // What the vehicle (or an SRT sidecar) says about itself. Fields a source does
 // not provide stay NaN / false.
 struct Telemetry {
-  double t = 0;               // seconds since mission start
+  double t = 0;  // seconds since mission start
   bool has_gps = false;
   double lat_deg = 0, lon_deg = 0;
-  double alt_abs_m = 0;       // above mean sea level
-  double alt_rel_m = 0;       // above take-off / ground
+  double alt_abs_m = 0;  // above mean sea level
+  double alt_rel_m = 0;  // above take-off / ground
   // Local NED position and velocity (m, m/s) where known.
   bool has_local = false;
   double north_m = 0, east_m = 0, down_m = 0;
   double vn = 0, ve = 0, vd = 0;
-  double yaw_rad = 0;         // heading, 0 = north, clockwise positive
+  double yaw_rad = 0;             // heading, 0 = north, clockwise positive
   double gimbal_pitch_deg = -90;  // camera pitch, 0 = horizon, -90 = nadir
-  double battery_frac = 1.0;  // 0..1
-  std::string utc;            // ISO-8601 time when the source knows it
+  double battery_frac = 1.0;      // 0..1
+  std::string utc;                // ISO-8601 time when the source knows it
 };
 
 // A body-frame velocity setpoint. forward: +x (nose), lateral: +y (right),

@@ -71,9 +71,7 @@ QualityScore ScoreCapture(const cv::Mat& frame, const Box& box, int frame_w, int
   const double area = c.area();
   for (const Box& o : others) {
     if (area <= 0) break;
-    const Box i{std::max(c.x1, o.x1), std::max(c.y1, o.y1), std::min(c.x2, o.x2),
-                std::min(c.y2, o.y2)};
-    covered = std::max(covered, static_cast<double>(i.area()) / area);
+    covered = std::max(covered, static_cast<double>(IntersectionArea(c, o)) / area);
   }
   q.overlap = 1.0 - std::min(1.0, covered);
   q.score = q.size * q.sharpness * q.pose * q.edge * q.overlap;

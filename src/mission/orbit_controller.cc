@@ -20,6 +20,12 @@ OrbitController::OrbitController(const Json& config)
       guard_(guard_cfg_),
       dir_(cfg_.default_direction) {}
 
+GuardVerdict OrbitController::CheckGuard(double t, const Track* target) {
+  const double speed =
+      target && scene_.Judged(*target, guard_cfg_.min_track_hits) ? scene_.SpeedBL(*target) : -1;
+  return guard_.Update(t, speed, scene_.GroupSpeeds(guard_cfg_.min_track_hits));
+}
+
 int OrbitController::Rid(const Track& t) const {
   const int id = roster_.IdOf(t.id);
   return id >= 0 ? id : -1000000 - t.id;  // not rostered: its own goals
@@ -276,12 +282,7 @@ void OrbitController::OneAtATime(double t, ControlOutput* out) {
   if (!tr && PickTarget(t)) tr = scene_.Find(target_);
 
   // Disturbance guard first: nothing else matters while animals flee.
-  const double target_speed =
-      tr && tr->updated() && tr->hits >= guard_cfg_.min_track_hits && !scene_.AtFrameEdge(*tr)
-          ? scene_.SpeedBL(*tr)
-          : -1;
-  const GuardVerdict g =
-      guard_.Update(t, target_speed, scene_.GroupSpeeds(guard_cfg_.min_track_hits));
+  const GuardVerdict g = CheckGuard(t, tr);
   if (tr) scene_.Describe(*tr, out);
   if (g.active) {
     out->state = MissionState::kHold;
@@ -341,10 +342,7 @@ double OrbitController::Overlap(const Track& t) const {
   double covered = 0;
   for (const Track& o : scene_.tracks()) {
     if (o.id == t.id || !o.updated()) continue;
-    const Box& c = o.det.box;
-    const double w = std::min(b.x2, c.x2) - std::max(b.x1, c.x1);
-    const double h = std::min(b.y2, c.y2) - std::max(b.y1, c.y1);
-    if (w > 0 && h > 0) covered = std::max(covered, w * h / b.area());
+    covered = std::max(covered, static_cast<double>(IntersectionArea(b, o.det.box)) / b.area());
   }
   return covered;
 }
@@ -401,12 +399,7 @@ void OrbitController::HerdDecide(double t, const DronePose& dp, ControlOutput* o
   const RosterEntry* aim = plan_ ? roster_.Find(plan_->individual) : nullptr;
   const Track* tr = aim && aim->track_id >= 0 ? scene_.Find(aim->track_id) : nullptr;
   target_ = tr ? tr->id : -1;
-  const double target_speed =
-      tr && tr->updated() && tr->hits >= guard_cfg_.min_track_hits && !scene_.AtFrameEdge(*tr)
-          ? scene_.SpeedBL(*tr)
-          : -1;
-  const GuardVerdict g =
-      guard_.Update(t, target_speed, scene_.GroupSpeeds(guard_cfg_.min_track_hits));
+  const GuardVerdict g = CheckGuard(t, tr);
   if (tr) scene_.Describe(*tr, out);
   if (g.active) {
     if (!guard_was_active_) {
@@ -415,8 +408,8 @@ void OrbitController::HerdDecide(double t, const DronePose& dp, ControlOutput* o
       ++backoffs_;
       backoff_until_ = t + guard_cfg_.backoff_s;
       for (const Track& o : scene_.tracks()) {
-        if (o.confirmed() && o.updated() && o.hits >= guard_cfg_.min_track_hits &&
-            !scene_.AtFrameEdge(o) && scene_.SpeedBL(o) >= guard_cfg_.flee_bl_s) {
+        if (scene_.Judged(o, guard_cfg_.min_track_hits) &&
+            scene_.SpeedBL(o) >= guard_cfg_.flee_bl_s) {
           roster_.CoolDown(roster_.IdOf(o.id), t);
         }
       }

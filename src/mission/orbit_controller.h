@@ -92,6 +92,8 @@ class OrbitController : public Controller {
   // Circling distance for `t`: orbit_radius_m, or farther for a tall animal.
   double OrbitRadius(const Track& t) const;
 
+  // The guard on this frame, `target` (may be null) and the judged group.
+  GuardVerdict CheckGuard(double t, const Track* target);
   // The roster's individual behind track `t` (capture goals are kept per
   // individual).
   int Rid(const Track& t) const;

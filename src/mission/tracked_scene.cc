@@ -132,6 +132,10 @@ double TrackedScene::ImageVxBL(const Track& t) const {
 
 double TrackedScene::SpeedBL(const Track& t) const { return SpeedBodyLengths(t); }
 
+bool TrackedScene::Judged(const Track& t, int min_hits) const {
+  return t.confirmed() && t.updated() && t.hits >= min_hits && !AtFrameEdge(t);
+}
+
 bool TrackedScene::AtFrameEdge(const Track& t) const {
   const Box& b = t.det.box;
   const double m = 0.01 * std::min(frame_.width, frame_.height);
@@ -141,9 +145,7 @@ bool TrackedScene::AtFrameEdge(const Track& t) const {
 std::vector<double> TrackedScene::GroupSpeeds(int min_hits) const {
   std::vector<double> out;
   for (const Track& t : tracker_.tracks()) {
-    if (t.confirmed() && t.updated() && t.hits >= min_hits && !AtFrameEdge(t)) {
-      out.push_back(SpeedBL(t));
-    }
+    if (Judged(t, min_hits)) out.push_back(SpeedBL(t));
   }
   return out;
 }

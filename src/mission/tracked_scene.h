@@ -63,8 +63,10 @@ class TrackedScene {
   // off, so its size and centre move as the animal enters or leaves the
   // view, and its image speed means nothing.
   bool AtFrameEdge(const Track& t) const;
-  // Speeds of the confirmed, seen tracks with enough hits for the guard
-  // (boxes at the frame edge left out).
+  // True when the guard may judge `t`'s speed: confirmed, seen this frame,
+  // at least `min_hits` detections, its box clear of the frame edge.
+  bool Judged(const Track& t, int min_hits) const;
+  // Speeds of the tracks the guard may judge (Judged).
   std::vector<double> GroupSpeeds(int min_hits) const;
 
   // The reason `t` qualifies for a capture right now, or "": seen this
