@@ -1,10 +1,13 @@
 #include "ui/server.h"
 
 #include <httplib.h>
+#include <poll.h>
+#include <sys/socket.h>
 
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
@@ -12,6 +15,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "ui/http_gate.h"
 #include "ui/overlay.h"
 
 namespace doac::ui {
@@ -46,6 +50,89 @@ bool ValidHost(const std::string& h) {
   }
   return true;
 }
+
+// httplib's routing and response writing, fed one request at a time by the
+// gate (which owns the sockets and the threads): process_request is what
+// httplib's own accept loop runs per request.
+class RouteTable : public httplib::Server {
+ public:
+  bool ServeOne(httplib::Stream& strm, bool close_connection, bool* closed) {
+    bool c = false;
+    const bool ok = process_request(strm, close_connection, c, nullptr);
+    *closed = c;
+    return ok;
+  }
+  // A chunked stream (the event stream) goes on while this is a valid socket.
+  void MarkRunning(int listen_fd) { svr_sock_ = listen_fd; }
+  void MarkStopping() { svr_sock_ = INVALID_SOCKET; }
+};
+
+// One request's view of a gate connection for httplib: the bytes the gate
+// has read come first, then the socket, with read and write timeouts.
+class GateStream : public httplib::Stream {
+ public:
+  GateStream(GateConnection* conn, int read_ms, int write_ms)
+      : c_(conn), read_ms_(read_ms), write_ms_(write_ms) {}
+  ~GateStream() override { c_->buffered.erase(0, used_); }
+
+  bool is_readable() const override {
+    return used_ < c_->buffered.size() || Wait(POLLIN, read_ms_);
+  }
+  bool is_writable() const override { return Wait(POLLOUT, write_ms_); }
+
+  ssize_t read(char* ptr, size_t size) override {
+    if (used_ == c_->buffered.size()) {
+      c_->buffered.clear();
+      used_ = 0;
+      if (!Wait(POLLIN, read_ms_)) return -1;
+      char buf[4096];
+      const ssize_t n = recv(c_->fd, buf, sizeof(buf), 0);
+      if (n <= 0) return n;
+      c_->buffered.assign(buf, static_cast<size_t>(n));
+    }
+    const size_t k = std::min(size, c_->buffered.size() - used_);
+    std::memcpy(ptr, c_->buffered.data() + used_, k);
+    used_ += k;
+    return static_cast<ssize_t>(k);
+  }
+
+  ssize_t write(const char* ptr, size_t size) override {
+    size_t sent = 0;
+    while (sent < size) {
+      if (!Wait(POLLOUT, write_ms_)) return -1;
+      const ssize_t n = send(c_->fd, ptr + sent, size - sent, MSG_NOSIGNAL);
+      if (n < 0 && (errno == EAGAIN || errno == EINTR)) continue;
+      if (n <= 0) return -1;
+      sent += static_cast<size_t>(n);
+    }
+    return static_cast<ssize_t>(size);
+  }
+
+  void get_remote_ip_and_port(std::string& ip, int& port) const override {
+    ip = c_->peer;
+    port = 0;
+  }
+  void get_local_ip_and_port(std::string& ip, int& port) const override {
+    ip.clear();
+    port = 0;
+  }
+  socket_t socket() const override { return c_->fd; }
+
+ private:
+  bool Wait(short events, int ms) const {
+    pollfd p{c_->fd, events, 0};
+    int n;
+    do {
+      n = poll(&p, 1, ms);
+    } while (n < 0 && errno == EINTR);
+    return n > 0 && (p.revents & events) != 0;
+  }
+
+  GateConnection* c_;
+  size_t used_ = 0;
+  int read_ms_;
+  int write_ms_;
+};
 
 }  // namespace
 
@@ -94,10 +181,11 @@ std::string LivePageHtml() { return InlineAssets(kLiveHtml); }
 struct LiveServer::Impl {
   LiveServerConfig cfg;
   LiveState* live = nullptr;
-  httplib::Server http;
-  std::thread thread;
-  int port = 0;
+  RouteTable http;
+  std::unique_ptr<HttpGate> gate;  // after `http`: its workers use it
   std::string page;
+  std::atomic<int> streams{0};  // open event streams
+  int max_streams = 1;
 
   // The newest encoded frame, shared by every viewer.
   std::mutex enc_mu;
@@ -105,15 +193,48 @@ struct LiveServer::Impl {
   std::string enc_jpeg;
   Clock::time_point enc_time;
   std::atomic<uint64_t> encoded{0};
-  std::atomic<bool> listen_returned{false};
 
-  bool Authorized(const httplib::Request& req) const {
-    if (req.has_param("token") && SameToken(req.get_param_value("token"), cfg.token)) return true;
-    if (SameToken(req.get_header_value("X-Doac-Token"), cfg.token)) return true;
-    const std::string auth = req.get_header_value("Authorization");
+  bool Authorized(const HttpHead& head) const {
+    if (SameToken(head.QueryParam("token"), cfg.token)) return true;
+    if (SameToken(head.Field("X-Doac-Token"), cfg.token)) return true;
+    const std::string auth = head.Field("Authorization");
     const std::string bearer = "Bearer ";
     return auth.compare(0, bearer.size(), bearer) == 0 &&
            SameToken(auth.substr(bearer.size()), cfg.token);
+  }
+
+  // On the gate's thread, before any body is read: the token, then Hold and
+  // Resume answered at once, so they never wait for a worker.
+  GateVerdict Classify(const HttpHead& head) {
+    if (!Authorized(head)) {
+      return GateVerdict::Reply(403, "text/plain",
+                                "403 forbidden: missing or invalid access token\n");
+    }
+    if (head.method == "POST" && (head.path == "/api/hold" || head.path == "/api/resume")) {
+      const bool on = head.path == "/api/hold";
+      live->RequestHold(on);
+      return GateVerdict::Reply(200, "application/json", Json{{"hold", on}}.dump());
+    }
+    if (head.path == "/api/events") {
+      if (streams.fetch_add(1) >= max_streams) {
+        --streams;
+        return GateVerdict::Reply(503, "text/plain", "503 too many live viewers\n");
+      }
+    }
+    return GateVerdict::Dispatch();
+  }
+
+  // On a worker: one request through httplib's routes.
+  bool Serve(const HttpHead& head, GateConnection* conn) {
+    bool closed = false;
+    bool ok = false;
+    {
+      GateStream strm(conn, 5000, 5000);
+      ok = http.ServeOne(strm, head.WantsClose(), &closed);
+    }
+    const bool stream = head.path == "/api/events";
+    if (stream) --streams;
+    return ok && !closed && !stream && !head.WantsClose();
   }
 
   // The JPEG of the newest frame, encoding it when no viewer has yet
@@ -141,23 +262,9 @@ struct LiveServer::Impl {
   }
 
   void Routes() {
-    http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+    // The token, Hold and Resume are the gate's (Classify).
+    http.set_pre_routing_handler([](const httplib::Request&, httplib::Response& res) {
       res.set_header("Cache-Control", "no-store");
-      if (!Authorized(req)) {
-        res.status = 403;
-        res.set_content("403 forbidden: missing or invalid access token\n", "text/plain");
-        return httplib::Server::HandlerResponse::Handled;
-      }
-      // Hold and resume are answered here, before httplib would read a body:
-      // a POST without Content-Length (plain `curl -X POST`) would otherwise
-      // wait for the client to close the connection.
-      if (req.method == "POST" && (req.path == "/api/hold" || req.path == "/api/resume")) {
-        const bool on = req.path == "/api/hold";
-        live->RequestHold(on);
-        res.set_header("Connection", "close");  // any body it sent stays unread
-        res.set_content(Json{{"hold", on}}.dump(), "application/json");
-        return httplib::Server::HandlerResponse::Handled;
-      }
       return httplib::Server::HandlerResponse::Unhandled;
     });
     http.Get("/", [this](const httplib::Request&, httplib::Response& res) {
@@ -243,51 +350,38 @@ LiveServer::LiveServer(const LiveServerConfig& cfg, LiveState* live)
   if (m.cfg.token.empty()) m.cfg.token = NewAccessToken();
   m.live = live;
   m.page = LivePageHtml();
-  const int threads = std::max(4, cfg.threads);
-  m.http.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
-  // SO_REUSEADDR only: a restarted doac rebinds at once, but a port another
-  // process listens on is refused (httplib's default SO_REUSEPORT would
-  // share it silently).
-  m.http.set_socket_options([](socket_t sock) {
-    int yes = 1;
-    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
-  });
-  m.http.set_keep_alive_timeout(2);
-  m.http.set_read_timeout(5);
-  m.http.set_write_timeout(5);
   m.Routes();
-  const std::string where = "--ui " + cfg.host + ":" + std::to_string(cfg.port);
-  if (cfg.port == 0) {
-    m.port = m.http.bind_to_any_port(cfg.host);
-    if (m.port <= 0) throw Error(where + ": cannot bind a port on " + cfg.host);
-  } else {
-    if (!m.http.bind_to_port(cfg.host, cfg.port)) {
-      throw Error(where + ": cannot bind (address in use, or not this machine's?)");
-    }
-    m.port = cfg.port;
+  HttpGateConfig gc;
+  gc.host = cfg.host;
+  gc.port = cfg.port;
+  gc.head_timeout_s = cfg.head_timeout_s;
+  gc.max_per_client = cfg.max_per_client;
+  gc.workers = std::max(4, cfg.threads);
+  m.max_streams = gc.workers - 2;  // two workers stay for everything else
+  try {
+    m.gate = std::make_unique<HttpGate>(
+        gc, [&m](const HttpHead& head, const std::string&) { return m.Classify(head); },
+        [&m](const HttpHead& head, GateConnection* conn) { return m.Serve(head, conn); });
+  } catch (const Error& e) {
+    throw Error("--ui " + cfg.host + ":" + std::to_string(cfg.port) + ": " + e.what());
   }
-  m.thread = std::thread([&m] {
-    m.http.listen_after_bind();
-    m.listen_returned = true;
-  });
-  // Until the loop runs, stop() would not end it: wait for it (microseconds).
-  while (!m.http.is_running() && !m.listen_returned) std::this_thread::yield();
+  m.http.MarkRunning(m.gate->listen_fd());
 }
 
 LiveServer::~LiveServer() {
   impl_->live->Close();
-  impl_->http.stop();
-  if (impl_->thread.joinable()) impl_->thread.join();
+  impl_->http.MarkStopping();
+  impl_->gate.reset();
 }
 
-int LiveServer::port() const { return impl_->port; }
+int LiveServer::port() const { return impl_->gate->port(); }
 const std::string& LiveServer::token() const { return impl_->cfg.token; }
 
 std::string LiveServer::url() const {
   const std::string& h = impl_->cfg.host;
   const std::string host = h.find(':') != std::string::npos ? "[" + h + "]" : h;
   return "http://" + (host == "0.0.0.0" ? std::string("127.0.0.1") : host) + ":" +
-         std::to_string(impl_->port) + "/?token=" + impl_->cfg.token;
+         std::to_string(port()) + "/?token=" + impl_->cfg.token;
 }
 
 uint64_t LiveServer::frames_encoded() const { return impl_->encoded.load(); }

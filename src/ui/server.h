@@ -1,6 +1,11 @@
-// The operator's live web view (`doac sim --ui`, `doac fly --ui`), served by
-// cpp-httplib from its own threads; it only reads LiveState, so the mission
-// never waits on it.
+// The operator's live web view (`doac sim --ui`, `doac fly --ui`). It only
+// reads LiveState, so the mission never waits on it.
+//
+// Connections come in through an HttpGate (ui/http_gate.h): one thread reads
+// every request head, checks the token before any body is read, and answers
+// Hold and Resume itself, so they are answered even when every worker is busy
+// and however many idle, half-sent or slow connections are open. Other
+// requests go to cpp-httplib's routes on worker threads.
 //
 // Every request needs the access token printed at start, as ?token=T, an
 // "X-Doac-Token: T" header or "Authorization: Bearer T"; anything else is
@@ -34,8 +39,10 @@ struct LiveServerConfig {
   double max_video_fps = 10;       // frames encoded per second at most, for all viewers
   int video_width = 960;           // pixels; frames are scaled down to it
   int jpeg_quality = 75;
-  double state_hz = 10;  // "state" events per second at most, per viewer
-  int threads = 24;      // HTTP worker threads (each open stream holds one)
+  double state_hz = 10;       // "state" events per second at most, per viewer
+  int threads = 24;           // HTTP worker threads (each open stream holds one; two stay free)
+  double head_timeout_s = 5;  // a connection's request head must arrive within this
+  int max_per_client = 128;   // connections one address may keep waiting for a head
 };
 
 // Parses the --ui value "HOST:PORT", ":PORT" or "PORT" (host 127.0.0.1).

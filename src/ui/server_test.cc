@@ -7,7 +7,9 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
 
@@ -182,6 +184,117 @@ TEST_F(ServerTest, ServesOnlyPublishedCaptureFiles) {
   EXPECT_EQ(client_->Get(WithToken("/captures/..%2Fsecret.jpg"))->status, 404);
   auto caps = client_->Get(WithToken("/api/captures"));
   EXPECT_EQ(Json::parse(caps->body)[0]["frame"], 9);
+}
+
+// A connected TCP socket to the server, or -1.
+int Connect(int port, int rcvbuf = 0) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return -1;
+  if (rcvbuf > 0) setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof(rcvbuf));
+  timeval tv{5, 0};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)) != 0) {
+    close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+// Sends `req` on a new connection and reads the whole answer (until close).
+std::string Exchange(int port, const std::string& req) {
+  const int fd = Connect(port);
+  if (fd < 0) return "";
+  if (write(fd, req.data(), req.size()) != static_cast<ssize_t>(req.size())) {
+    close(fd);
+    return "";
+  }
+  std::string got;
+  char buf[4096];
+  ssize_t n;
+  while ((n = read(fd, buf, sizeof(buf))) > 0) got.append(buf, n);
+  close(fd);
+  return got;
+}
+
+TEST_F(ServerTest, HoldAnswersWhileEveryOtherConnectionStalls) {
+  const int port = server_->port();
+  std::vector<int> open;
+  for (int i = 0; i < 200; ++i) open.push_back(Connect(port));  // idle: send nothing
+  const std::string half = "GET " + WithToken("/api/state") + " HTTP/1.1\r\nHost: x\r\n";
+  for (int i = 0; i < 200; ++i) {  // half-sent: no blank line, ever
+    const int fd = Connect(port);
+    open.push_back(fd);
+    if (fd >= 0) {
+      EXPECT_EQ(write(fd, half.data(), half.size()), static_cast<ssize_t>(half.size()));
+    }
+  }
+  const std::string sse = "GET " + WithToken("/api/events") + " HTTP/1.1\r\nHost: x\r\n\r\n";
+  for (int i = 0; i < 8; ++i) {  // slow viewers: never read what is streamed
+    const int fd = Connect(port, 1024);
+    open.push_back(fd);
+    if (fd >= 0) {
+      EXPECT_EQ(write(fd, sse.data(), sse.size()), static_cast<ssize_t>(sse.size()));
+    }
+  }
+  for (int fd : open) ASSERT_GE(fd, 0);
+
+  const std::string hold = std::string("POST /api/hold HTTP/1.1\r\nHost: x\r\nX-Doac-Token: ") +
+                           kToken + "\r\nContent-Length: 0\r\n\r\n";
+  std::vector<double> ms;
+  for (int i = 0; i < 5; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string answer = Exchange(port, hold);
+    ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    EXPECT_EQ(answer.rfind("HTTP/1.1 200", 0), 0u) << answer;
+    EXPECT_NE(answer.find("{\"hold\":true}"), std::string::npos) << answer;
+  }
+  std::sort(ms.begin(), ms.end());
+  EXPECT_LT(ms[2], 100.0) << "median Hold answer time";
+  EXPECT_LT(ms.back(), 1000.0) << "slowest Hold answer time";
+  EXPECT_TRUE(live_.hold_requested());
+  // The rest of the view still answers too: the stalled ones hold no worker.
+  auto state = client_->Get(WithToken("/api/state"));
+  ASSERT_TRUE(state);
+  EXPECT_EQ(state->status, 200);
+  for (int fd : open) close(fd);
+}
+
+TEST_F(ServerTest, TheTokenIsCheckedBeforeAnyBody) {
+  // A body announced but never sent: the 403 comes at once, not after it.
+  const std::string answer = Exchange(
+      server_->port(), "POST /api/hold HTTP/1.1\r\nHost: x\r\nContent-Length: 1000000\r\n\r\n");
+  EXPECT_EQ(answer.rfind("HTTP/1.1 403", 0), 0u) << answer;
+  EXPECT_FALSE(live_.hold_requested());
+}
+
+TEST_F(ServerTest, AnOversizedOrBrokenHeadIsRefused) {
+  const std::string big = "GET /?token=" + std::string(kToken) +
+                          " HTTP/1.1\r\nX-Pad: " + std::string(40000, 'a') + "\r\n\r\n";
+  EXPECT_EQ(Exchange(server_->port(), big).rfind("HTTP/1.1 431", 0), 0u);
+  EXPECT_EQ(Exchange(server_->port(), "\x16\x03\x01 not http\r\n\r\n").rfind("HTTP/1.1 400", 0),
+            0u);
+}
+
+TEST(UiServer, AHeadThatNeverEndsIsClosedAfterItsTimeout) {
+  LiveState live;
+  LiveServerConfig cfg;
+  cfg.port = 0;
+  cfg.head_timeout_s = 0.2;
+  LiveServer server(cfg, &live);
+  const int fd = Connect(server.port());
+  ASSERT_GE(fd, 0);
+  const std::string part = "GET / HTTP/1.1\r\nHost: x\r\n";
+  ASSERT_EQ(write(fd, part.data(), part.size()), static_cast<ssize_t>(part.size()));
+  const auto t0 = std::chrono::steady_clock::now();
+  char c;
+  EXPECT_EQ(read(fd, &c, 1), 0) << "closed, not timed out after 5 s";
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 3.0);
+  close(fd);
 }
 
 TEST(UiAddress, ParsesHostAndPort) {
