@@ -4,8 +4,6 @@
 
 #include "core/atomic_file.h"
 #include "sim/scenario.h"
-#include "vehicle/mavlink_vehicle.h"
-#include "vehicle/safety.h"
 
 namespace doac {
 namespace {
@@ -22,12 +20,8 @@ double ProcessCpuSeconds() {
 SimEpisodeResult RunSitlMission(const SimEpisodeSpec& spec, const SitlOptions& opts,
                                 SitlLinkStats* link_stats, const ControllerFactory& make) {
   const double cpu0 = ProcessCpuSeconds();
-  SitlPlantConfig pc;
-  pc.autopilot = opts.autopilot;
-  pc.port = opts.port;
-  pc.realtime = opts.realtime;
-  pc.vehicle = MavlinkVehicleFromConfig(spec.config);
-  SitlPlant plant(sim::WorldConfigFromConfig(spec.config), spec.seed, pc);
+  SitlPlant plant(sim::WorldConfigFromConfig(spec.config), spec.seed,
+                  SitlPlantConfigFor(spec.config, opts.autopilot, opts.port, opts.realtime));
   SimEpisodeResult res = FlySimEpisode(
       spec, &plant, "sitl:" + opts.autopilot + ":seed" + std::to_string(spec.seed), make);
   plant.Finish();
@@ -35,9 +29,7 @@ SimEpisodeResult RunSitlMission(const SimEpisodeSpec& spec, const SitlOptions& o
 
   SitlLinkStats ls = plant.Stats();
   ls.hover_frames = static_cast<int>(res.mission.hover_commands);
-  SafetyResult names;
-  names.flags = res.mission.flags_seen & (kStalePerception | kLinkLost | kAbort | kBatteryLow);
-  ls.hover_reasons = names.Describe();
+  ls.hover_reasons = HoverReasons(res.mission.flags_seen);
   if (!spec.out_dir.empty()) {
     const SimEpisodeMetrics& m = res.metrics;
     const Json j = {

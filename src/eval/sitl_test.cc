@@ -10,7 +10,6 @@
 
 #include "core/atomic_file.h"
 #include "sim/scenario.h"
-#include "vehicle/safety.h"
 
 namespace doac {
 namespace {

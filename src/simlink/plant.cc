@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "vehicle/safety.h"
 
 namespace doac {
 
@@ -143,6 +144,22 @@ SitlLinkStats SitlPlant::Stats() const {
   ls.camera_triggers = ap_->camera_triggers();
   ls.final_mode = ap_->mode();
   return ls;
+}
+
+SitlPlantConfig SitlPlantConfigFor(const Json& config, const std::string& autopilot, int port,
+                                   bool realtime) {
+  SitlPlantConfig pc;
+  pc.autopilot = autopilot;
+  pc.port = port;
+  pc.realtime = realtime;
+  pc.vehicle = MavlinkVehicleFromConfig(config);
+  return pc;
+}
+
+std::string HoverReasons(unsigned flags_seen) {
+  SafetyResult names;
+  names.flags = flags_seen & (kStalePerception | kLinkLost | kAbort | kBatteryLow);
+  return names.Describe();
 }
 
 }  // namespace doac

@@ -61,6 +61,15 @@ struct SitlPlantConfig {
   MavlinkVehicleConfig vehicle;   // doac's side of the link
 };
 
+// The plant's link for a doac configuration: doac's side is the vehicle the
+// configuration's `vehicle.*` keys describe. Throws doac::Error on a bad key.
+SitlPlantConfig SitlPlantConfigFor(const Json& config, const std::string& autopilot, int port,
+                                   bool realtime);
+
+// The names of the watchdog flags among `flags_seen` (SafetyFlag bits):
+// stale perception, lost link, abort, low battery; "|"-joined.
+std::string HoverReasons(unsigned flags_seen);
+
 // Link statistics of one SITL mission.
 struct SitlLinkStats {
   uint64_t setpoints_sent = 0;      // by doac
