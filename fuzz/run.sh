@@ -1,19 +1,49 @@
 #!/bin/sh
-# Runs a decoder fuzzer for SECONDS (default 300) on one core from its seed
-# corpus; new inputs go to build-fuzz/corpus[-arsdk], crashes to build-fuzz/.
-#   fuzz/run.sh [SECONDS] [mavlink_decode_fuzz | arsdk_decode_fuzz]
+# Runs fuzz targets from their seed corpora (fuzz/corpus_<name>/, the MAVLink
+# one in fuzz/corpus/) on one core each, in turn, and prints one line per
+# target: executions, seconds, and whether anything was found. New inputs go
+# to build-fuzz/corpus_<name>/, crashes, leaks and timeouts to build-fuzz/.
+#   fuzz/run.sh [SECONDS] [TARGET...]        (default 300 s, every target)
+#   fuzz/run.sh --runs N [TARGET...]         stop each after N executions
+# Exits 1 when a target found something.
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
-secs=${1:-300}
-target=${2:-mavlink_decode_fuzz}
-case "$target" in
-  mavlink_decode_fuzz) seeds=$root/fuzz/corpus; work=corpus ;;
-  arsdk_decode_fuzz) seeds=$root/fuzz/corpus_arsdk; work=corpus_arsdk ;;
-  *) echo "fuzz/run.sh: unknown target $target" >&2; exit 2 ;;
-esac
-bin=$root/build-fuzz/$target
-[ -x "$bin" ] || "$root/fuzz/build.sh" >/dev/null
-mkdir -p "$root/build-fuzz/$work"
-cd "$root/build-fuzz"
-exec "$bin" -max_total_time="$secs" -max_len=1024 -print_final_stats=1 \
-  "$work" "$seeds"
+limit="-max_total_time=${1:-300}"
+if [ "${1:-}" = "--runs" ]; then
+  limit="-runs=$2"
+  shift 2
+elif [ $# -gt 0 ]; then
+  shift
+fi
+all="mavlink_decode_fuzz arsdk_decode_fuzz http_head_fuzz srt_parse_fuzz trace_read_fuzz config_fuzz"
+targets=${*:-$all}
+out=${FUZZ_OUT:-$root/build-fuzz}
+for t in $targets; do
+  case " $all " in *" $t "*) ;; *) echo "fuzz/run.sh: unknown target $t (one of: $all)" >&2; exit 2 ;; esac
+  [ -x "$out/$t" ] || "$root/fuzz/build.sh" "$out" >/dev/null
+done
+status=0
+for t in $targets; do
+  name=${t%_fuzz}
+  name=${name%_decode}
+  name=${name%_parse}
+  name=${name%_read}
+  seeds=$root/fuzz/corpus_$name
+  [ "$t" = mavlink_decode_fuzz ] && seeds=$root/fuzz/corpus
+  work=$out/corpus_$name
+  mkdir -p "$work" "$out/findings"
+  log=$out/$t.log
+  start=$(date +%s)
+  max_len=65536
+  [ "$t" = config_fuzz ] && max_len=4096  # yaml-cpp under ASan is slow on long texts
+  if (cd "$out/findings" && "$out/$t" "$limit" -max_len=$max_len -timeout=10 -rss_limit_mb=2048 \
+        -print_final_stats=1 "$work" "$seeds") >"$log" 2>&1; then
+    found=none
+  else
+    found="FOUND (see $log)"
+    status=1
+  fi
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  echo "$t: ${runs:-0} executions in $(( $(date +%s) - start )) s, findings: $found"
+done
+exit $status

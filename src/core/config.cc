@@ -11,6 +11,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/utf8.h"
 
 namespace doac {
 namespace {
@@ -88,6 +89,12 @@ std::string Quote(const Json& v) { return v.dump(); }
 }  // namespace
 
 Json ParseConfigText(const std::string& text, const std::string& origin) {
+  const size_t bad = InvalidUtf8At(text);
+  if (bad != std::string::npos) {
+    char hex[8];
+    std::snprintf(hex, sizeof(hex), "0x%02X", static_cast<unsigned char>(text[bad]));
+    throw Error(origin + ": " + LineOf(text, bad) + ": not UTF-8 text (byte " + hex + ")");
+  }
   try {
     YAML::Node root = YAML::Load(text);
     Json j = YamlToJson(root, origin);
@@ -116,6 +123,10 @@ void ApplyOverride(Json* config, const std::string& assignment) {
   const size_t eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) {
     throw Error("--set " + assignment + ": expected key.path=value");
+  }
+  if (InvalidUtf8At(assignment) != std::string::npos) {
+    throw Error("--set: not UTF-8 text: " +
+                Json(assignment).dump(-1, ' ', true, Json::error_handler_t::replace));
   }
   const std::string key = assignment.substr(0, eq);
   const std::string value = assignment.substr(eq + 1);

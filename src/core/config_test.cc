@@ -44,6 +44,19 @@ TEST(ConfigTest, BadYamlNamesOriginAndLine) {
   }
 }
 
+TEST(ConfigTest, TextThatIsNotUtf8IsRefusedWithItsLine) {
+  // Found by fuzz/config_fuzz: a bad byte in a value later threw from the
+  // schema's error message instead of a clear refusal.
+  try {
+    ParseConfigText("mission:\n  profile: orb\xD8\n", "bad.yaml");
+    FAIL() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "bad.yaml: line 2: not UTF-8 text (byte 0xD8)");
+  }
+  Json cfg = Json::object();
+  EXPECT_THROW(ApplyOverride(&cfg, "mission.profile=\xFF"), Error);
+}
+
 TEST(ConfigTest, DigestIsStableAndSensitive) {
   Json a = ParseConfigText("x: 1\ny: 2", "t");
   Json b = ParseConfigText("y: 2\nx: 1", "t");

@@ -1,0 +1,3 @@
+camera:
+  width: 3840
+  height: 2160
