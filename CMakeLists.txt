@@ -173,6 +173,11 @@ if(DOAC_BUILD_TESTS)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/mavlink_interop/run.sh $<TARGET_FILE:doac>
                    ${CMAKE_CURRENT_BINARY_DIR}/mavlink_interop)
   set_tests_properties(mavlink_interop PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # Every fuzz target (fuzz/), built with clang + libFuzzer + ASan/UBSan and
+  # run briefly from its seeds; long runs: fuzz/run.sh SECONDS.
+  add_test(NAME fuzz_smoke COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/smoke.sh
+                                   ${CMAKE_CURRENT_BINARY_DIR}/fuzz 3000)
+  set_tests_properties(fuzz_smoke PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
   # The live and review pages in headless chromium against `doac sim --ui`;
   # skipped (77) without chromium, chromium-driver or python3-selenium.
   add_test(NAME ui_browser
