@@ -41,6 +41,8 @@ const char* StatusText(int status) {
       return "Not Found";
     case 431:
       return "Request Header Fields Too Large";
+    case 500:
+      return "Internal Server Error";
     case 503:
       return "Service Unavailable";
     default:
@@ -210,7 +212,15 @@ struct HttpGate::Impl {
       socklen_t len = sizeof(a);
       const int fd =
           accept4(listen_fd, reinterpret_cast<sockaddr*>(&a), &len, SOCK_NONBLOCK | SOCK_CLOEXEC);
-      if (fd < 0) return;  // EAGAIN, or out of descriptors until some close
+      if (fd < 0) {
+        // Out of descriptors: the oldest waiting connection makes room (else
+        // the listening socket would stay readable and the loop spin).
+        if ((errno == EMFILE || errno == ENFILE) && !waiting.empty()) {
+          Drop(Oldest(""));
+          continue;
+        }
+        return;  // EAGAIN
+      }
       int yes = 1;
       setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &yes, sizeof(yes));
       Enter(GateConnection{fd, "", PeerAddress(a)}, cfg.head_timeout_s);
@@ -258,7 +268,11 @@ struct HttpGate::Impl {
     } else if (status == HeadStatus::kBad) {
       verdict = GateVerdict::Reply(400, "text/plain", "400 bad request\n");
     } else {
-      verdict = classify(head, it->second.peer);
+      try {
+        verdict = classify(head, it->second.peer);
+      } catch (...) {  // never lose the gate thread: it is what answers Hold
+        verdict = GateVerdict::Reply(500, "text/plain", "500 internal error\n");
+      }
     }
     GateConnection conn{fd, std::move(it->second.buffered), std::move(it->second.peer)};
     epoll_ctl(epoll_fd, EPOLL_CTL_DEL, fd, nullptr);
