@@ -4,6 +4,7 @@
 #include <cmath>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <optional>
 
@@ -442,8 +443,61 @@ std::string ReviewHtml(const Json& data) {
   return page;
 }
 
+namespace {
+
+// Every file ReviewData reads (and the folders it reads them from), so that
+// --out can never name one of them, by any path (links included).
+std::vector<std::string> ReviewInputs(const fs::path& run) {
+  std::vector<std::string> in = {run.string(), (run / "summary.csv").string()};
+  std::error_code ec;
+  for (const Mission& m : FindMissions(run)) {
+    in.push_back(m.dir.string());
+    for (const char* f :
+         {"events.csv", "safety.csv", "track.csv", "roster.json", "fly_summary.json"}) {
+      in.push_back((m.dir / f).string());
+    }
+    in.push_back((m.dir / "captures").string());
+    for (const auto& e : fs::directory_iterator(m.dir / "captures", ec)) {
+      in.push_back(e.path().string());
+    }
+  }
+  return in;
+}
+
+// True when `path` is a page this command wrote (so it may be replaced).
+bool IsReviewPage(const fs::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::string head(2048, '\0');
+  f.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<size_t>(f.gcount()));
+  return head.find("<title>doac mission review</title>") != std::string::npos;
+}
+
+// Refuses an --out that is one of the run's files: the ones the page is made
+// from, and any other file inside RUN (report.md, a video, ...) that is not a
+// review page written before.
+void RefuseOverwritingRun(const std::string& run_dir, const std::string& out_path) {
+  const fs::path run(run_dir);
+  RefuseOverwritingInput(out_path, ReviewInputs(run), "--out");
+  std::error_code ec, ec2;
+  const fs::path out = fs::weakly_canonical(out_path, ec);
+  const fs::path root = fs::weakly_canonical(run, ec2);
+  if (ec || ec2 || !fs::exists(out, ec)) return;
+  const auto rel = out.lexically_relative(root);
+  const bool inside = !rel.empty() && *rel.begin() != "..";
+  if (inside && !IsReviewPage(out)) {
+    throw Error("--out " + out_path + ": is a file of the run " + run_dir +
+                " and not a review page; writing there would destroy it (choose another output "
+                "path, e.g. " +
+                (run / "review.html").string() + ")");
+  }
+}
+
+}  // namespace
+
 void WriteReview(const std::string& run_dir, const std::string& out_path) {
   if (out_path.empty()) throw Error("--out: no output file given");
+  RefuseOverwritingRun(run_dir, out_path);
   fs::path page_dir = fs::path(out_path).parent_path();
   if (page_dir.empty()) page_dir = ".";
   const Json data = ReviewData(run_dir, page_dir.string());
