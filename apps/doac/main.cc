@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "apps/doac/command.h"
+#include "apps/doac/stdout_check.h"
 #include "core/closest_name.h"
 #include "core/error.h"
 #include "perception/cli_options.h"
@@ -26,7 +27,9 @@ CommandRegistrar::CommandRegistrar(const std::string& name, CommandSetup setup) 
 
 }  // namespace doac::app
 
-int main(int argc, char** argv) {
+namespace {
+
+int Main(int argc, char** argv) {
   // Commands that run models get libgomp's spin limit before it loads.
   static const char* const kModelCommands[] = {"bench", "trace",     "replay",    "batch",
                                                "fly",   "eval-pose", "train-pose"};
@@ -100,4 +103,11 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  doac::ReserveStandardStreams();
+  return doac::FinishStdout(Main(argc, argv));
 }

@@ -90,5 +90,33 @@ TEST(AbuseTest, ReviewRefusesToWriteOverTheRunsOwnFiles) {
   EXPECT_NE(ReadFile(run + "/review.html").find("doac mission review"), std::string::npos);
 }
 
+// What a command prints as its result is checked like a file it writes: a
+// full disk (/dev/full) or a closed stdout is one line and a non-zero exit.
+TEST(AbuseTest, StdoutWriteErrorsAreReported) {
+  const std::string doac = DoacBinary();
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"config --dump-defaults 2>&1 >/dev/full", "write failed"},
+      {"config --markdown 2>&1 >/dev/full", "write failed"},
+      {"config --set safety.max_speed_mps=4 2>&1 >/dev/full", "write failed"},
+      {"--help 2>&1 >/dev/full", "write failed"},
+      {"config --dump-defaults 2>&1 >&-", "closed; the output is lost"},
+      {"config --markdown 2>&1 >&-", "closed; the output is lost"},
+  };
+  for (const auto& [args, why] : cases) {
+    const RunResult r = Shell(doac + " " + args);
+    EXPECT_EQ(r.status, 1) << args << "\n" << r.output;
+    EXPECT_EQ(r.output.rfind("doac: error: stdout: " + why, 0), 0u) << args << "\n" << r.output;
+    EXPECT_EQ(r.output.find('\n'), r.output.size() - 1) << args << ": not one line\n" << r.output;
+  }
+  // A closed stdout does not become the first file the command writes.
+  const std::string dir = Scratch();
+  const std::string run = MakeRun(dir);
+  const RunResult r = Shell(doac + " review " + run + " --out " + dir + "/page.html 2>&1 >&-");
+  EXPECT_EQ(r.status, 1) << r.output;
+  const std::string page = ReadFile(dir + "/page.html");
+  EXPECT_EQ(page.find("review: "), std::string::npos) << "stdout went into the page";
+  EXPECT_NE(page.find("</html>"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace doac::testing
