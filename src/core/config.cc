@@ -8,6 +8,9 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <map>
+#include <string_view>
+#include <vector>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -41,12 +44,117 @@ Json ScalarToJson(const YAML::Node& n) {
 constexpr int kMaxDepth = 64;
 constexpr int64_t kMaxNodes = 1000000;
 
+// How deep `text` nests, counted before yaml-cpp reads it: its parser
+// recurses once per level, so 100,000 `[` would exhaust the stack (or end in
+// an unhelpful "bad file"). Block levels are the indentation columns (and
+// each `- ` or `? ` of a compact "- - x"), flow levels the open `[` and `{`
+// outside quotes, comments and block scalars. Throws
+// "ORIGIN: nesting deeper than 64 levels at line L".
+void CheckNesting(const std::string& text, const std::string& origin) {
+  std::vector<size_t> indents;  // columns of the open block levels
+  int flow = 0;                 // open [ and {
+  char quote = 0;               // inside a quoted scalar: its quote
+  long block_scalar = -1;       // inside a | or > scalar: its parent's column
+  int line = 0;
+  auto deeper = [&](bool flow_level, size_t col) {
+    if (flow_level) {
+      ++flow;
+    } else {
+      if (!indents.empty() && col <= indents.back()) return;
+      indents.push_back(col);
+    }
+    if (static_cast<int>(indents.size()) + flow > kMaxDepth) {
+      throw Error(origin + ": nesting deeper than " + std::to_string(kMaxDepth) +
+                  " levels at line " + std::to_string(line));
+    }
+  };
+  size_t start = 0;
+  while (start <= text.size()) {
+    size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string_view l(text.data() + start, end - start);
+    start = end + 1;
+    ++line;
+    if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
+    size_t col = l.find_first_not_of(' ');
+    const bool blank = col == std::string_view::npos || l[col] == '#';
+    if (block_scalar >= 0) {
+      if (blank || static_cast<long>(col) > block_scalar) continue;
+      block_scalar = -1;
+    }
+    if (blank && quote == 0) continue;
+    if (col == std::string_view::npos) col = l.size();
+    size_t i = quote != 0 || flow > 0 ? 0 : col;
+    bool token_start = true;  // where a quote, a [ or a { begins a node
+    if (quote == 0 && flow == 0) {
+      if (col == 0 && (l.substr(0, 3) == "---" || l.substr(0, 3) == "...") &&
+          (l.size() == 3 || l[3] == ' ')) {
+        indents.clear();  // a new document
+        i = 3;
+      } else {
+        while (!indents.empty() && indents.back() > col) indents.pop_back();
+        deeper(false, col);
+      }
+    }
+    for (; i < l.size(); ++i) {
+      const char c = l[i];
+      const bool then_space = i + 1 == l.size() || l[i + 1] == ' ';
+      if (quote != 0) {
+        if (c == '\\' && quote == '"') {
+          ++i;
+        } else if (c == quote) {
+          if (quote == '\'' && i + 1 < l.size() && l[i + 1] == '\'') {
+            ++i;  // '' inside '...'
+          } else {
+            quote = 0;
+            token_start = false;
+          }
+        }
+        continue;
+      }
+      if (c == ' ') {
+        token_start = token_start || flow > 0;
+        continue;
+      }
+      if (c == '#' && (i == 0 || l[i - 1] == ' ')) break;  // a comment
+      if ((c == '"' || c == '\'') && token_start) {
+        quote = c;
+        continue;
+      }
+      if ((c == '[' || c == '{') && (token_start || flow > 0)) {
+        deeper(true, i);
+        token_start = true;
+        continue;
+      }
+      if (flow > 0) {
+        if (c == ']' || c == '}') --flow;
+        token_start = c == ',' || c == '[' || c == '{' || c == ':' || c == ']' || c == '}';
+        continue;
+      }
+      if ((c == '-' || c == '?') && token_start && then_space) {
+        deeper(false, i + 2);  // "- - x": a level per indicator
+        continue;
+      }
+      if (c == ':' && then_space) {
+        token_start = true;
+        continue;
+      }
+      if ((c == '|' || c == '>') && token_start) {
+        block_scalar = static_cast<long>(col);
+        break;
+      }
+      token_start = false;
+    }
+  }
+}
+
 struct Walk {
   const std::string& origin;
   int64_t nodes = 0;
 };
 
-Json YamlToJson(const YAML::Node& n, Walk* w, int depth) {
+// `path` is the node's dotted key (for duplicate keys), "" at the top.
+Json YamlToJson(const YAML::Node& n, Walk* w, int depth, const std::string& path) {
   if (depth > kMaxDepth) {
     throw Error(w->origin + ": nested deeper than " + std::to_string(kMaxDepth) +
                 " levels (a recursive YAML alias?)");
@@ -63,14 +171,26 @@ Json YamlToJson(const YAML::Node& n, Walk* w, int depth) {
       return ScalarToJson(n);
     case YAML::NodeType::Sequence: {
       Json a = Json::array();
-      for (const auto& c : n) a.push_back(YamlToJson(c, w, depth + 1));
+      for (const auto& c : n) {
+        a.push_back(YamlToJson(c, w, depth + 1, path + "[" + std::to_string(a.size()) + "]"));
+      }
       return a;
     }
     case YAML::NodeType::Map: {
       Json o = Json::object();
+      std::map<std::string, int> first_line;  // key -> line it was first given on
       for (const auto& kv : n) {
         if (!kv.first.IsScalar()) throw Error(w->origin + ": a mapping key must be a plain name");
-        o[kv.first.Scalar()] = YamlToJson(kv.second, w, depth + 1);
+        const std::string& key = kv.first.Scalar();
+        const std::string key_path = path.empty() ? key : path + "." + key;
+        const int line = kv.first.Mark().line + 1;
+        const auto [it, fresh] = first_line.emplace(key, line);
+        if (!fresh) {
+          // YAML forbids it and yaml-cpp would keep the last silently.
+          throw Error(w->origin + " line " + std::to_string(line) + ": key `" + key_path +
+                      "` given twice (first at line " + std::to_string(it->second) + ")");
+        }
+        o[key] = YamlToJson(kv.second, w, depth + 1, key_path);
       }
       return o;
     }
@@ -80,7 +200,7 @@ Json YamlToJson(const YAML::Node& n, Walk* w, int depth) {
 
 Json YamlToJson(const YAML::Node& n, const std::string& origin) {
   Walk w{origin};
-  return YamlToJson(n, &w, 0);
+  return YamlToJson(n, &w, 0, "");
 }
 
 std::string Quote(const Json& v) { return v.dump(); }
@@ -89,6 +209,7 @@ std::string Quote(const Json& v) { return v.dump(); }
 
 Json ParseConfigText(const std::string& text, const std::string& origin) {
   try {
+    CheckNesting(text, origin);
     YAML::Node root = YAML::Load(text);
     Json j = YamlToJson(root, origin);
     if (j.is_null()) return Json::object();
@@ -121,6 +242,7 @@ void ApplyOverride(Json* config, const std::string& assignment) {
   const std::string value = assignment.substr(eq + 1);
   Json parsed;
   try {
+    CheckNesting(value, "--set " + assignment);
     YAML::Node n = YAML::Load(value);
     parsed = value.empty() ? Json("") : YamlToJson(n, "--set " + assignment);
   } catch (const YAML::Exception& e) {

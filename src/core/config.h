@@ -24,8 +24,9 @@ using Json = nlohmann::json;
 
 // Reads a YAML or JSON file into a JSON tree. Throws doac::Error naming the
 // file (and line, for YAML syntax errors) when it is missing, not a regular
-// file, malformed, or nests deeper than 64 levels or holds more than a million
-// values (recursive or exploding YAML aliases).
+// file, malformed, gives a key twice in one mapping, or nests deeper than 64
+// levels or holds more than a million values (recursive or exploding YAML
+// aliases).
 Json LoadConfigFile(const std::string& path);
 
 // Parses YAML text (JSON is YAML too). `origin` names the text in errors.

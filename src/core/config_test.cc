@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "core/error.h"
 
 namespace doac {
@@ -42,6 +44,68 @@ TEST(ConfigTest, BadYamlNamesOriginAndLine) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("my.yaml"), std::string::npos);
   }
+}
+
+std::string ErrorOf(const std::string& text) {
+  try {
+    ParseConfigText(text, "f.yaml");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string Repeat(const std::string& s, int n) {
+  std::string out;
+  for (int i = 0; i < n; ++i) out += s;
+  return out;
+}
+
+TEST(ConfigTest, DeepNestingIsRefusedBeforeTheParserRecurses) {
+  const std::string want = "f.yaml: nesting deeper than 64 levels at line ";
+  EXPECT_EQ(ErrorOf(Repeat("[", 100000)), want + "1");
+  EXPECT_EQ(ErrorOf("a: 1\nb: " + Repeat("{c: ", 100000)), want + "2");
+  EXPECT_EQ(ErrorOf("a:\n  " + Repeat("- ", 100000) + "x\n"), want + "2");
+  EXPECT_EQ(ErrorOf("a:\n" + Repeat("  [\n", 70)), want + "64");
+  std::string block;
+  for (int i = 0; i < 70; ++i) block += std::string(i, ' ') + "k:\n";
+  EXPECT_EQ(ErrorOf(block), want + "65");
+  // --set values too.
+  Json j = Json::object();
+  try {
+    ApplyOverride(&j, "sim.x=" + Repeat("[", 100000));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()).substr(0, 30), "--set sim.x=[[[[[[[[[[[[[[[[[[");
+    EXPECT_NE(std::string(e.what()).find(": nesting deeper than 64 levels at line 1"),
+              std::string::npos);
+  }
+  // Brackets in strings, comments, plain scalars and block scalars are no nesting.
+  const std::string many = Repeat("[", 100);
+  const Json ok = ParseConfigText("a: '" + many + "'\nb: \"" + many + "\"  # " + many + "\nc: x" +
+                                      many + "\nd: |\n  " + many + "\n  " + many +
+                                      "\ne: [1, [2, {f: 'it''s ]]'}], \"]\"]\n",
+                                  "f.yaml");
+  EXPECT_EQ(ok["a"], many);
+  EXPECT_EQ(ok["c"], "x" + many);
+  EXPECT_EQ(ok["d"], many + "\n" + many + "\n");
+  EXPECT_EQ(ok["e"][1][1]["f"], "it's ]]");
+  // Ordinary depth is fine, flow and block.
+  EXPECT_NO_THROW(ParseConfigText("a: " + Repeat("[", 60) + Repeat("]", 60), "f.yaml"));
+  EXPECT_NO_THROW(ParseConfigText("a:\n  - - - [1, {b: [2]}]\n  - c: 1\n    d: 2\n", "f.yaml"));
+}
+
+TEST(ConfigTest, DuplicateKeysAndSectionsAreRefused) {
+  EXPECT_EQ(ErrorOf("safety:\n  max_speed_mps: 3\n  max_alt_m: 40\n  max_speed_mps: 9\n"),
+            "f.yaml line 4: key `safety.max_speed_mps` given twice (first at line 2)");
+  EXPECT_EQ(ErrorOf("sim:\n  seed: 1\nsafety: {}\nsim:\n  seed: 2\n"),
+            "f.yaml line 4: key `sim` given twice (first at line 1)");
+  EXPECT_EQ(ErrorOf("sim: {herd: [{species: zebra, count: 2, count: 3}]}\n"),
+            "f.yaml line 1: key `sim.herd[0].count` given twice (first at line 1)");
+  EXPECT_EQ(ErrorOf("{\"a\": {\"b\": 1,\n \"b\": 2}}"),
+            "f.yaml line 2: key `a.b` given twice (first at line 1)");
+  // The same name in different sections is no duplicate.
+  EXPECT_NO_THROW(ParseConfigText("a: {x: 1}\nb: {x: 2}\n", "f.yaml"));
 }
 
 TEST(ConfigTest, DigestIsStableAndSensitive) {
