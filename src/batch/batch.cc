@@ -25,6 +25,7 @@
 #include "core/atomic_file.h"
 #include "core/clock.h"
 #include "core/error.h"
+#include "core/text.h"
 #include "eval/summary.h"
 #include "media/srt.h"
 #include "media/video_source.h"
@@ -216,10 +217,15 @@ std::vector<BatchTask> ListBatchTasks(const std::string& input) {
     std::set<std::string> seen;
     std::string line;
     for (int no = 1; std::getline(in, line); ++no) {
+      // Never print a binary file's bytes as a video name.
+      const std::string not_text = NotTextReason(line);
+      if (!not_text.empty()) {
+        throw Error(input + ":" + std::to_string(no) + ": not a text manifest (" + not_text +
+                    "); INPUT is a folder, a video, or a text file with one video path per line");
+      }
       const std::string entry = Trim(line);
       if (entry.empty() || entry[0] == '#') continue;
       const std::string where = input + ":" + std::to_string(no) + ": " + entry;
-      if (entry.find('\0') != std::string::npos) throw Error(where + ": not a path");
       fs::path p(entry);
       if (p.is_relative()) p = base / p;
       if (!fs::is_regular_file(p, ec)) throw Error(where + ": no such video file");

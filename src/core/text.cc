@@ -1,0 +1,52 @@
+#include "core/text.h"
+
+#include <cstdint>
+#include <cstdio>
+
+namespace doac {
+
+std::string NotTextReason(std::string_view line) {
+  const size_t n = line.size();
+  for (size_t i = 0; i < n;) {
+    const uint8_t c = static_cast<uint8_t>(line[i]);
+    const std::string at = " at column " + std::to_string(i + 1);
+    if (c == 0) return "NUL byte" + at;
+    if (c < 0x20 || c == 0x7f) {
+      if (c == '\t' || (c == '\r' && i + 1 == n)) {
+        ++i;
+        continue;
+      }
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02x", c);
+      return std::string("control character ") + hex + at;
+    }
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    // A multi-byte sequence: its length from the lead byte, and the range of
+    // its second byte (no overlong forms, no surrogates, nothing past U+10FFFF).
+    size_t len = 0;
+    uint8_t lo = 0x80, hi = 0xbf;
+    if (c >= 0xc2 && c <= 0xdf) {
+      len = 2;
+    } else if (c >= 0xe0 && c <= 0xef) {
+      len = 3;
+      if (c == 0xe0) lo = 0xa0;
+      if (c == 0xed) hi = 0x9f;
+    } else if (c >= 0xf0 && c <= 0xf4) {
+      len = 4;
+      if (c == 0xf0) lo = 0x90;
+      if (c == 0xf4) hi = 0x8f;
+    }
+    if (len == 0 || i + len > n) return "invalid UTF-8" + at;
+    for (size_t k = 1; k < len; ++k) {
+      const uint8_t b = static_cast<uint8_t>(line[i + k]);
+      if (b < (k == 1 ? lo : 0x80) || b > (k == 1 ? hi : 0xbf)) return "invalid UTF-8" + at;
+    }
+    i += len;
+  }
+  return "";
+}
+
+}  // namespace doac

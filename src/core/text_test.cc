@@ -1,0 +1,32 @@
+#include "core/text.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace doac {
+namespace {
+
+TEST(NotTextReason, TextPasses) {
+  EXPECT_EQ(NotTextReason(""), "");
+  EXPECT_EQ(NotTextReason("clips/DJI_0001.MP4"), "");
+  EXPECT_EQ(NotTextReason("a\tb\r"), "");  // tab, and CR of a CRLF line
+  EXPECT_EQ(NotTextReason("Gel\xc3\xa4nde/\xe6\x97\xa5.mp4 \xf0\x9f\xa6\x93"), "");
+}
+
+TEST(NotTextReason, BinaryNamesWhatAndWhere) {
+  EXPECT_EQ(NotTextReason(std::string("ab\0c", 4)), "NUL byte at column 3");
+  EXPECT_EQ(NotTextReason("\x7f"
+                          "ELF"),
+            "control character 0x7f at column 1");
+  EXPECT_EQ(NotTextReason("a\x1b[0m"), "control character 0x1b at column 2");
+  EXPECT_EQ(NotTextReason("a\rb"), "control character 0x0d at column 2");
+  EXPECT_EQ(NotTextReason("x\xff"), "invalid UTF-8 at column 2");
+  EXPECT_EQ(NotTextReason("x\xc3"), "invalid UTF-8 at column 2");             // cut short
+  EXPECT_EQ(NotTextReason("\xc0\xaf"), "invalid UTF-8 at column 1");          // overlong '/'
+  EXPECT_EQ(NotTextReason("\xed\xa0\x80"), "invalid UTF-8 at column 1");      // a surrogate
+  EXPECT_EQ(NotTextReason("\xf4\x90\x80\x80"), "invalid UTF-8 at column 1");  // > U+10FFFF
+}
+
+}  // namespace
+}  // namespace doac
