@@ -1,6 +1,7 @@
 #include "train/train_pose.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -20,21 +21,31 @@ double Since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
+// The numeric flags' ranges (docs/training.md): beyond them training runs
+// but learns nothing (--lr 1e30 ends at chance) or never ends.
 void CheckOptions(const TrainPoseOptions& o) {
   if (o.data.empty()) throw Error("--data: required (image folder or CSV)");
   if (o.backbone.empty()) throw Error("--backbone: required (.pth DINOv2 or TorchScript)");
   if (o.out.empty()) throw Error("--out: required (classifier file to write)");
-  if (o.epochs < 1) throw Error("--epochs: must be at least 1");
-  if (o.views < 1) throw Error("--views: must be at least 1");
-  if (o.batch < 1) throw Error("--batch: must be at least 1");
-  if (!(o.val_split >= 0 && o.val_split < 1)) throw Error("--val-split: must be in [0, 1)");
-  if (!(o.lr > 0)) throw Error("--lr: must be positive");
-  if (o.weight_decay < 0) throw Error("--weight-decay: must not be negative");
-  if (!(o.label_smoothing >= 0 && o.label_smoothing < 1)) {
-    throw Error("--label-smoothing: must be in [0, 1)");
-  }
-  if (!(o.dropout >= 0 && o.dropout < 1)) throw Error("--dropout: must be in [0, 1)");
-  if (o.patience < 1) throw Error("--patience: must be at least 1");
+  // lo_open: lo itself is outside; hi_open: hi itself is outside.
+  auto in = [](const char* flag, double v, double lo, double hi, bool lo_open, bool hi_open) {
+    const bool ok =
+        std::isfinite(v) && (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+    if (ok) return;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s %g: must be in %c%g, %g%c", flag, v, lo_open ? '(' : '[', lo,
+                  hi, hi_open ? ')' : ']');
+    throw Error(buf);
+  };
+  in("--epochs", o.epochs, 1, 100000, false, false);
+  in("--views", o.views, 1, 100, false, false);
+  in("--batch", o.batch, 1, 65536, false, false);
+  in("--val-split", o.val_split, 0, 1, false, true);
+  in("--lr", o.lr, 0, 1, true, false);
+  in("--weight-decay", o.weight_decay, 0, 1, false, false);
+  in("--label-smoothing", o.label_smoothing, 0, 1, false, true);
+  in("--dropout", o.dropout, 0, 1, false, true);
+  in("--patience", o.patience, 1, 100000, false, false);
 }
 
 std::string ReportDir(const std::string& report_dir, const std::string& out) {
