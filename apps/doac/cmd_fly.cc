@@ -20,8 +20,10 @@
 #include "core/error.h"
 #include "perception/cli_options.h"
 #include "perception/pipeline.h"
+#include "run/command_path.h"
 #include "run/fly.h"
 #include "ui/mission_view.h"
+#include "vehicle/takeoff.h"
 
 namespace doac::app {
 namespace {
@@ -46,6 +48,10 @@ void Run(Args a) {
   Json cfg = a.config.empty() ? Json::object() : LoadConfigFile(a.config);
   for (const auto& s : a.sets) ApplyOverride(&cfg, s);
   a.fly.config = cfg;
+  // Before the output folder or the live view exist (RunFly checks it too).
+  if (a.fly.takeoff_alt_m) {
+    CheckTakeoffAltitude(*a.fly.takeoff_alt_m, CommandPathFromConfig(cfg).safety);
+  }
   a.fly.pipelined = PipelineFor(a.fly.perception).split_stages;
   a.fly.predict = !a.no_predict;
   a.fly.status_line = !a.quiet && ::isatty(STDERR_FILENO);
@@ -102,8 +108,10 @@ void Setup(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--out", a->fly.out_dir, "output folder")->capture_default_str();
   sub->add_option("--rate", a->fly.control_hz, "control rate (Hz)")->capture_default_str();
-  sub->add_option("--takeoff", a->fly.takeoff_alt_m,
-                  "arm, take control and climb to this altitude (m) first");
+  // Given at all, it must be a take-off altitude: 0 is refused, not "off".
+  auto takeoff = std::make_shared<double>(0);
+  auto* takeoff_opt = sub->add_option("--takeoff", *takeoff,
+                                      "arm, take control and climb to this altitude (m) first");
   sub->add_option("--max-seconds", a->fly.max_seconds, "stop after this long (0: no limit)")
       ->check(Within(0, 1e7));
   sub->add_flag("--no-predict", a->no_predict,
@@ -116,7 +124,10 @@ void Setup(CLI::App& app) {
   sub->add_option("--gcs", a->gcs,
                   "send STATUSTEXT and CAMERA_IMAGE_CAPTURED to a ground station, "
                   "udp://HOST:PORT");
-  sub->callback([a] { Run(*a); });
+  sub->callback([a, takeoff, takeoff_opt] {
+    if (takeoff_opt->count() > 0) a->fly.takeoff_alt_m = *takeoff;
+    Run(*a);
+  });
 }
 
 }  // namespace

@@ -21,6 +21,7 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,7 +49,7 @@ struct FlyOptions {
   // predicted to each tick (--no-predict: hold the last command).
   // MissionLoopOptions::predict.
   bool predict = true;
-  double takeoff_alt_m = 0;                  // > 0: arm, take control and climb first
+  std::optional<double> takeoff_alt_m;       // set: arm, take control and climb first
   double max_seconds = 0;                    // > 0: stop after this long
   bool status_line = false;                  // live status on stderr (a terminal)
   double budget_ms = 33;                     // per-frame latency budget the summary compares with
@@ -69,10 +70,10 @@ struct FlyOptions {
 };
 
 struct FlySummary {
-  int64_t frames_in = 0;                 // frames the capture thread read
-  int64_t frames_dropped = 0;            // skipped because perception was busy (+ source drops)
-  int64_t frames_processed = 0;          // perceived and given to the controller
-  int64_t frames_late = 0;               // arrived over a frame period behind their timestamps
+  int64_t frames_in = 0;             // frames the capture thread read
+  int64_t frames_dropped = 0;        // skipped because perception was busy (+ source drops)
+  int64_t frames_processed = 0;      // perceived and given to the controller
+  int64_t frames_late = 0;           // arrived over a frame period behind their timestamps
   std::string perception = "split";  // the pipeline: "split" or "serial"
   bool predict = true;
   int64_t decisions = 0;            // controller decisions: frames stepped on + predictions
