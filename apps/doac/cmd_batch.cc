@@ -14,6 +14,7 @@
 
 #include "apps/doac/command.h"
 #include "apps/doac/config_flags.h"
+#include "apps/doac/flag_checks.h"
 #include "batch/batch.h"
 #include "core/atomic_file.h"
 #include "core/config.h"
@@ -38,7 +39,7 @@ struct BatchArgs {
   // --emit-sbatch and the job's resources.
   std::string emit_sbatch;
   SbatchOptions sbatch;
-  int array = 0;  // 0: one task per video
+  int array = 0;  // 0: not given, one task per video (--array itself is at least 1)
 };
 
 // Flags that shape the job script, not the work: left out of the task's command.
@@ -86,8 +87,7 @@ void EmitSbatch(const CLI::App& sub, const BatchArgs& a) {
   const std::vector<BatchTask> tasks = ListBatchTasks(a.input);
   SbatchOptions o = a.sbatch;
   const int videos = static_cast<int>(tasks.size());
-  if (a.array < 0) throw Error("--array " + std::to_string(a.array) + ": must be at least 1");
-  o.array = a.array == 0 ? videos : std::min(a.array, videos);
+  o.array = a.array == 0 ? videos : std::min(a.array, videos);  // 0: --array not given
   if (a.array > videos) {
     std::fprintf(stderr, "batch: --array %d: only %d videos; writing %d array tasks\n", a.array,
                  videos, videos);
@@ -180,7 +180,9 @@ void Setup(CLI::App& app) {
   sub->add_flag("--no-images", a->no_images, "capture records only, no JPEGs");
   sub->add_option("--emit-sbatch", a->emit_sbatch,
                   "write a Slurm array job script running this command, and exit");
-  sub->add_option("--array", a->array, "with --emit-sbatch: array tasks (default: one per video)");
+  // 0 is refused like a negative count, not taken as "one per video".
+  sub->add_option("--array", a->array, "with --emit-sbatch: array tasks (default: one per video)")
+      ->check(Within(1, 1000000));
   sub->add_option("--cpus-per-task", a->sbatch.cpus_per_task, "with --emit-sbatch")
       ->capture_default_str();
   sub->add_option("--mem", a->sbatch.mem, "with --emit-sbatch: memory per task")

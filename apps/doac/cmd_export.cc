@@ -8,6 +8,7 @@
 
 #include "apps/doac/command.h"
 #include "apps/doac/config_flags.h"
+#include "apps/doac/flag_checks.h"
 #include "core/config.h"
 #include "export/export.h"
 
@@ -32,16 +33,18 @@ void Setup(CLI::App& app) {
   sub->add_option("--location-id", a->location_id, "Encounter.locationID (export.location_id)");
   sub->add_option("--species", a->species,
                   "an export.species entry for every capture (else by detector class)");
-  sub->add_option("--best", a->best,
-                  "frames kept per individual and flank (export.frames_per_flank)");
+  // 1..1000 as export.frames_per_flank; 0 is refused, not taken as "the default".
+  auto* best = sub->add_option("--best", a->best,
+                               "frames kept per individual and flank (export.frames_per_flank)")
+                   ->check(Within(1, 1000));
   AddConfigFlags(sub, &a->config, &a->sets);
-  sub->callback([a] {
+  sub->callback([a, best] {
     const ExportFormat format = ParseExportFormat(a->to);
     Json cfg = a->config.empty() ? Json::object() : LoadConfigFile(a->config);
     for (const std::string& s : a->sets) ApplyOverride(&cfg, s);
     if (!a->location_id.empty()) cfg["export"]["location_id"] = a->location_id;
     if (!a->species.empty()) cfg["export"]["species_override"] = a->species;
-    if (a->best != 0) cfg["export"]["frames_per_flank"] = a->best;
+    if (best->count() > 0) cfg["export"]["frames_per_flank"] = a->best;
     const ExportConfig ec = ExportConfigFromConfig(cfg);
     const ExportSummary s = Export(a->runs, format, ec, a->out);
     std::printf("export: %d captures read, %d exported (best %d per individual and flank)",
