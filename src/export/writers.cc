@@ -314,6 +314,12 @@ ExportSummary Export(const std::vector<std::string>& runs, ExportFormat format,
   ExportSummary sum;
   std::vector<ExportCapture> all = ReadCaptures(runs);
   sum.captures_read = static_cast<int>(all.size());
+  if (all.empty()) {  // an empty annotations.json helps no one
+    const std::string who = runs.size() == 1 ? runs[0] + ": holds no capture record"
+                                             : "none of the " + std::to_string(runs.size()) +
+                                                   " runs holds a capture record";
+    throw Error(who + " (captures/*.json); nothing to export");
+  }
   std::vector<ExportCapture> with_image;
   for (ExportCapture& c : all) {
     if (c.image_path.empty()) {
