@@ -72,7 +72,7 @@ const std::string& CsvTable::Get(size_t r, const std::string& name) const {
   return c < 0 ? kEmpty : rows[r][c];
 }
 
-CsvTable ReadCsvTable(const std::string& path) {
+CsvTable ReadCsvTable(const std::string& path, bool keep_long_rows) {
   const std::string text = ReadFile(path);
   CsvTable t;
   size_t pos = 0;
@@ -87,13 +87,15 @@ CsvTable ReadCsvTable(const std::string& path) {
       continue;
     }
     if (f.size() == 1 && f[0].empty()) continue;
-    if (f.size() > t.columns.size()) {
+    if (f.size() > t.columns.size() && !keep_long_rows) {
       throw Error(path + ":" + std::to_string(start) + ": " + std::to_string(f.size()) +
                   " fields, the header has " + std::to_string(t.columns.size()));
     }
+    t.row_fields.push_back(static_cast<int>(f.size()));
     f.resize(t.columns.size());
     t.rows.push_back(f);
     t.row_lines.push_back(start);
+    t.last_row_cut = pos >= text.size() && text.back() != '\n';
   }
   if (t.columns.empty()) throw Error(path + ": empty file (no CSV header)");
   return t;

@@ -27,6 +27,10 @@ struct CsvTable {
   std::vector<std::string> columns;
   std::vector<std::vector<std::string>> rows;  // each padded to columns.size()
   std::vector<int> row_lines;                  // the file line each row starts on
+  std::vector<int> row_fields;                 // the fields each row had before padding
+  // The last row has no line end: the write of a log that keeps whole lines
+  // (LineWriter) was cut mid-row, by a crash or a full disk.
+  bool last_row_cut = false;
   // Index of `name` in columns, or -1.
   int Column(const std::string& name) const;
   // Field `name` of row `r`; "" when the column does not exist.
@@ -34,8 +38,10 @@ struct CsvTable {
 };
 
 // Reads `path`. Throws doac::Error naming the file for an unreadable or empty
-// file and "path:line: ..." for a row with more fields than the header.
-CsvTable ReadCsvTable(const std::string& path);
+// file and "path:line: ..." for a row with more fields than the header,
+// unless `keep_long_rows`: then such a row is kept, cut to the header's
+// columns (row_fields tells), for a reader that reports torn rows itself.
+CsvTable ReadCsvTable(const std::string& path, bool keep_long_rows = false);
 
 }  // namespace doac
 

@@ -37,5 +37,20 @@ TEST(Csv, ReadsQuotedFieldsAcrossLinesAndNamesBadRows) {
   EXPECT_DOUBLE_EQ(ParseCsvNumber("-2.5", "f:2"), -2.5);
 }
 
+TEST(Csv, TellsTornRowsToReadersThatKeepThem) {
+  const std::string path = Scratch("torn");
+  WriteFileAtomic(path, "a,b,c\n1,2,3\n4,5\n6,7,8,9\n10,1");
+  const CsvTable t = ReadCsvTable(path, /*keep_long_rows=*/true);
+  ASSERT_EQ(t.rows.size(), 4u);
+  EXPECT_EQ(t.row_fields, (std::vector<int>{3, 2, 4, 2}));
+  EXPECT_EQ(t.rows[2], (std::vector<std::string>{"6", "7", "8"}));  // cut to the header
+  EXPECT_TRUE(t.last_row_cut);
+  EXPECT_THROW(ReadCsvTable(path), Error);  // the 4-field row
+  WriteFileAtomic(path, "a,b\n1,2\n");
+  EXPECT_FALSE(ReadCsvTable(path).last_row_cut);
+  WriteFileAtomic(path, "a,b\n1,2\n\n");
+  EXPECT_FALSE(ReadCsvTable(path).last_row_cut);
+}
+
 }  // namespace
 }  // namespace doac

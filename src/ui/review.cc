@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -64,6 +66,42 @@ double Number(const CsvTable& t, size_t r, const std::string& col, const std::st
   return v.empty() ? def : ParseCsvNumber(v, where + ": " + col);
 }
 
+// A log of the run (events.csv, safety.csv, track.csv) without its torn
+// rows: a row with another field count than the header, or a last row with
+// no line end (the flight crashed or the disk filled mid-row). A crashed
+// flight is what one most wants to review, so the page is still written;
+// each torn log adds one warning naming the file and the first torn line,
+// which WriteReview prints and the page shows.
+CsvTable ReadRunLog(const fs::path& path, std::vector<std::string>* warnings) {
+  CsvTable t = ReadCsvTable(path.string(), /*keep_long_rows=*/true);
+  const int want = static_cast<int>(t.columns.size());
+  CsvTable kept;
+  kept.columns = t.columns;
+  std::string first;
+  int torn = 0;
+  for (size_t r = 0; r < t.rows.size(); ++r) {
+    const bool cut = t.last_row_cut && r + 1 == t.rows.size();
+    if (t.row_fields[r] == want && !cut) {
+      kept.rows.push_back(std::move(t.rows[r]));
+      kept.row_lines.push_back(t.row_lines[r]);
+      kept.row_fields.push_back(want);
+      continue;
+    }
+    if (torn++ == 0) {
+      first = path.string() + ":" + std::to_string(t.row_lines[r]) + ": torn row (" +
+              (cut ? "cut off before its line end"
+                   : std::to_string(t.row_fields[r]) + " fields, the header has " +
+                         std::to_string(want)) +
+              ")";
+    }
+  }
+  if (torn > 0) {
+    warnings->push_back(first + (torn > 1 ? " and " + std::to_string(torn - 1) + " more" : "") +
+                        "; left out, the page is partial");
+  }
+  return kept;
+}
+
 // Telemetry back from a capture record's "telemetry" object.
 std::optional<Telemetry> RecordTelemetry(const Json& rec) {
   if (!rec.contains("telemetry") || !rec["telemetry"].is_object()) return std::nullopt;
@@ -119,6 +157,12 @@ std::vector<Mission> FindMissions(const fs::path& run) {
 void ValidateRecord(const Json& rec, const std::string& where) {
   if (!rec.is_object() || !rec.contains("frame") || !rec["frame"].is_number_integer()) {
     throw Error(where + ": not a capture record (no integer \"frame\")");
+  }
+  // 2^64-1 would read back as frame -1.
+  if (rec["frame"].is_number_unsigned() &&
+      rec["frame"].get<uint64_t>() > static_cast<uint64_t>(INT64_MAX)) {
+    throw Error(where + ": \"frame\" " + rec["frame"].dump() + " is out of range (at most " +
+                std::to_string(INT64_MAX) + ")");
   }
   auto want = [&](const char* key, bool ok, const char* what) {
     if (rec.contains(key) && !ok) throw Error(where + ": \"" + key + "\" is not " + what);
@@ -204,7 +248,8 @@ double InferFps(const std::vector<Json>& caps) {
   return 0;
 }
 
-Json ReadMission(const Mission& m, const fs::path& page_dir, std::vector<Json>* all_captures) {
+Json ReadMission(const Mission& m, const fs::path& page_dir, std::vector<Json>* all_captures,
+                 std::vector<std::string>* warnings) {
   Json j = Json::object();
   j["name"] = m.name;
   std::vector<Json> caps = ReadCaptures(m, page_dir);
@@ -219,7 +264,7 @@ Json ReadMission(const Mission& m, const fs::path& page_dir, std::vector<Json>* 
   const fs::path safety = m.dir / "safety.csv";
   std::error_code ec;
   if (fs::is_regular_file(safety, ec)) {
-    const CsvTable t = ReadCsvTable(safety.string());
+    const CsvTable t = ReadRunLog(safety, warnings);
     for (size_t r = 0; r < t.rows.size(); ++r) {
       const std::string where = safety.string() + ":" + std::to_string(t.row_lines[r]);
       const int64_t f = static_cast<int64_t>(Number(t, r, "frame_idx", where));
@@ -241,7 +286,7 @@ Json ReadMission(const Mission& m, const fs::path& page_dir, std::vector<Json>* 
   const fs::path ev = m.dir / "events.csv";
   for (const char* k : {"frame", "forward", "lateral", "vertical", "yaw"}) cmds[k] = Json::array();
   if (fs::is_regular_file(ev, ec)) {
-    const CsvTable t = ReadCsvTable(ev.string());
+    const CsvTable t = ReadRunLog(ev, warnings);
     if (t.Column("frame_idx") < 0 || t.Column("state") < 0) {
       throw Error(ev.string() + ": not an events.csv (no frame_idx and state columns)");
     }
@@ -326,7 +371,7 @@ Json ReadMission(const Mission& m, const fs::path& page_dir, std::vector<Json>* 
   Json track = Json::array(), pins = Json::array();
   const fs::path track_csv = m.dir / "track.csv";
   if (fs::is_regular_file(track_csv, ec)) {
-    const CsvTable t = ReadCsvTable(track_csv.string());
+    const CsvTable t = ReadRunLog(track_csv, warnings);
     for (size_t r = 0; r < t.rows.size(); ++r) {
       const std::string where = track_csv.string() + ":" + std::to_string(t.row_lines[r]);
       Telemetry tel;
@@ -403,8 +448,10 @@ Json ReviewData(const std::string& run_dir, const std::string& page_dir) {
   const fs::path run(run_dir);
   std::vector<Json> captures;
   Json missions = Json::array();
-  for (const Mission& m : FindMissions(run))
-    missions.push_back(ReadMission(m, page_dir, &captures));
+  std::vector<std::string> warnings;
+  for (const Mission& m : FindMissions(run)) {
+    missions.push_back(ReadMission(m, page_dir, &captures, &warnings));
+  }
   Json j = Json::object();
   j["run"] = fs::absolute(run).lexically_normal().string();
   const std::time_t now = std::time(nullptr);
@@ -431,6 +478,7 @@ Json ReviewData(const std::string& run_dir, const std::string& page_dir) {
     }
   }
   if (!fly.empty()) j["fly_summary"] = fly;
+  j["warnings"] = warnings;
   return j;
 }
 
@@ -502,6 +550,9 @@ void WriteReview(const std::string& run_dir, const std::string& out_path) {
   if (page_dir.empty()) page_dir = ".";
   const Json data = ReviewData(run_dir, page_dir.string());
   WriteFileAtomic(out_path, ReviewHtml(data));
+  for (const Json& w : data["warnings"]) {
+    std::fprintf(stderr, "review: warning: %s\n", w.get<std::string>().c_str());
+  }
 }
 
 }  // namespace doac::ui

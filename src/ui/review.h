@@ -22,13 +22,17 @@ namespace doac::ui {
 // folder (events.csv and/or captures/) or a folder of them (a replay of
 // several sources); links are made relative to `page_dir`. Throws
 // doac::Error naming the folder or file for anything that is not a run or
-// is malformed.
+// is malformed. Torn rows of events.csv, safety.csv and track.csv (a
+// crashed flight's last line, a row with another field count than the
+// header) are left out instead, each torn log adding a line to "warnings".
 Json ReviewData(const std::string& run_dir, const std::string& page_dir);
 
 // The whole page for `data`.
 std::string ReviewHtml(const Json& data);
 
-// Reads `run_dir` and writes the page to `out_path` atomically.
+// Reads `run_dir` and writes the page to `out_path` atomically; prints each
+// warning to stderr ("review: warning: RUN/events.csv:57: torn row ...").
+// Refuses an `out_path` that is one of the run's files.
 void WriteReview(const std::string& run_dir, const std::string& out_path);
 
 }  // namespace doac::ui
