@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <set>
 
@@ -82,7 +83,12 @@ ExportCapture ReadRecord(const fs::path& path) {
   c.json_path = where;
   r.source = Str(j, "source", where);
   r.profile = Str(j, "profile", where);
-  r.frame_idx = static_cast<int64_t>(Num(j, "frame", where));
+  const double frame = Num(j, "frame", where);
+  if (!(std::fabs(frame) < 9.2e18)) {  // beyond int64: 2^64-1 would read back as -1
+    throw Error(where + ": \"frame\" " + j["frame"].dump() + " is out of range (at most " +
+                std::to_string(INT64_MAX) + ")");
+  }
+  r.frame_idx = static_cast<int64_t>(frame);
   if (j.contains("time_s") && j["time_s"].is_number()) r.t = j["time_s"].get<double>();
   r.reason = Str(j, "reason", where);
   const Json& b = Need(j, "box", where);
@@ -226,11 +232,19 @@ std::vector<ExportCapture> ReadCaptures(const std::vector<std::string>& runs) {
     if (fs::is_regular_file(p, ec)) {
       files.push_back(p);
     } else if (fs::is_directory(p, ec)) {
+      bool is_run = false;  // a mission's events.csv or captures/ somewhere inside
       for (auto it = fs::recursive_directory_iterator(p, ec); !ec && it != fs::end(it);
            it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        is_run |= name == "events.csv" || (name == "captures" && it->is_directory());
         if (it->is_regular_file() && IsRecordFile(it->path())) files.push_back(it->path());
       }
       if (ec) throw Error(run + ": cannot read the folder: " + ec.message());
+      if (!is_run) {
+        throw Error(run +
+                    ": not a doac run folder (no events.csv or captures/, nor subfolders with "
+                    "them)");
+      }
     } else {
       throw Error(run + ": no such run folder or capture record");
     }
