@@ -131,6 +131,8 @@ FlySummary RunFly(const FlyOptions& opts) {
   // Open everything that can fail on bad input before anything flies.
   std::unique_ptr<Controller> first = MakeController(opts.profile, opts.config);
   const CommandPathConfig path = CommandPathFromConfig(opts.config);
+  // --takeoff 0 (or less) is refused, not taken as "no take-off".
+  if (opts.takeoff_alt_m) CheckTakeoffAltitude(*opts.takeoff_alt_m, path.safety);
   VideoSourceOptions vo;
   vo.realtime = true;  // a file plays at its own frame rate
   // Live streams: never queue stale video. A file must not run ahead while
@@ -142,7 +144,6 @@ FlySummary RunFly(const FlyOptions& opts) {
   std::unique_ptr<Perceiver> perceiver =
       opts.make_perceiver ? opts.make_perceiver() : MakePerceiver(opts.perception);
   const SafetyLimiter limiter(path.safety);
-  if (opts.takeoff_alt_m != 0) CheckTakeoffAltitude(opts.takeoff_alt_m, path.safety);
   RegisterSimVehicle();  // --vehicle sim
   std::unique_ptr<Vehicle> vehicle =
       opts.make_vehicle ? opts.make_vehicle() : OpenVehicle(opts.vehicle_url, opts.config);
@@ -162,9 +163,9 @@ FlySummary RunFly(const FlyOptions& opts) {
     }
   });
 
-  if (opts.takeoff_alt_m != 0) {
+  if (opts.takeoff_alt_m) {
     TakeoffOptions to;
-    to.alt_m = opts.takeoff_alt_m;
+    to.alt_m = *opts.takeoff_alt_m;
     to.climb_mps = MavlinkVehicleFromConfig(opts.config).takeoff_climb_mps;
     to.period_s = 1.0 / opts.control_hz;
     to.stop = opts.stop;
@@ -173,7 +174,17 @@ FlySummary RunFly(const FlyOptions& opts) {
         RunTakeoff(vehicle.get(), limiter, &supervisor, RealClock::Default(), to);
     if (!tr.ok()) {
       failsafe_log.Close();
-      throw Error("--takeoff " + Fixed(opts.takeoff_alt_m, 1) + ": " + tr.EndName() + ": " +
+      // The summary is written whatever ended the flight, take-off included.
+      FlySummary sum;
+      sum.end_reason = std::string("takeoff_") + tr.EndName();
+      sum.seconds = tr.seconds;
+      sum.predict = opts.predict;
+      if (tr.end == TakeoffResult::kFailsafe) sum.failsafe = tr.message;
+      if (tr.end != TakeoffResult::kStopped) sum.error = tr.message;
+      WriteFileAtomic(opts.out_dir + "/fly_summary.json", sum.ToJson().dump(2) + "\n");
+      // A signal is the operator ending the flight: hovering, a clean end.
+      if (tr.end == TakeoffResult::kStopped) return sum;
+      throw Error("--takeoff " + Fixed(*opts.takeoff_alt_m, 1) + ": " + tr.EndName() + ": " +
                   tr.message);
     }
   }

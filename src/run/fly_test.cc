@@ -219,6 +219,21 @@ TEST(Fly, SignalStopsCleanly) {
   EXPECT_NO_THROW(Json::parse(ReadFile(o.out_dir + "/fly_summary.json")));
 }
 
+// A signal before the climb is done: hover, a clean end, and the summary
+// written like after any other end.
+TEST(Fly, SignalDuringTakeoffWritesTheSummary) {
+  Autopilot ap;
+  FlyOptions o = Options(&ap, "signal_takeoff");
+  o.takeoff_alt_m = 20;
+  std::atomic<bool> stop{true};  // SIGINT as the take-off begins
+  o.stop = &stop;
+  const FlySummary s = RunFly(o);
+  EXPECT_EQ(s.end_reason, "takeoff_stopped");
+  const Json j = Json::parse(ReadFile(o.out_dir + "/fly_summary.json"));
+  EXPECT_EQ(j["end_reason"], "takeoff_stopped");
+  EXPECT_EQ(j["error"], "");
+}
+
 TEST(Fly, AbortHoversAndPausesTheMission) {
   Autopilot ap;
   FlyOptions o = Options(&ap, "abort");
