@@ -155,7 +155,8 @@ TEST(Review, BadInputIsOneClearError) {
   fs::remove(run + "/captures/capture_000009.json");
   WriteFileAtomic(run + "/events.csv", std::string(kHeader) + "\n" + Row(1, "FLYING", 0) + "\n");
   EXPECT_NE(message(run).find("events.csv:2: unknown mission state \"FLYING\""), std::string::npos);
-  WriteFileAtomic(run + "/events.csv", std::string(kHeader) + "\nx1,SEARCH\n");
+  // A whole row (a short one would be torn: left out with a warning).
+  WriteFileAtomic(run + "/events.csv", std::string(kHeader) + "\nx" + Row(1, "SEARCH", 0) + "\n");
   EXPECT_NE(message(run).find("events.csv:2: frame_idx: \"x1\" is not a number"),
             std::string::npos);
   // Nothing half written on failure.
