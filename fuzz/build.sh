@@ -28,8 +28,8 @@ build srt_parse_fuzz "$s/media/srt.cc" "$s/core/atomic_file.cc" "$s/core/sanitiz
   "$s/core/types.cc" &
 build trace_read_fuzz "$s/media/trace.cc" "$s/core/config.cc" "$s/core/config_schema.cc" \
   "$s/core/closest_name.cc" "$s/core/atomic_file.cc" "$s/core/sanitize.cc" "$s/core/types.cc" \
-  "$s/core/utf8.cc" \
+  "$s/core/text.cc" \
   -lyaml-cpp &
 build config_fuzz "$s/core/config.cc" "$s/core/config_schema.cc" "$s/core/closest_name.cc" \
-  "$s/core/atomic_file.cc" "$s/core/types.cc" "$s/core/utf8.cc" -lyaml-cpp &
+  "$s/core/atomic_file.cc" "$s/core/types.cc" "$s/core/text.cc" -lyaml-cpp &
 wait
