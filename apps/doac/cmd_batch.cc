@@ -129,6 +129,7 @@ Json ResultOptions(const BatchArgs& a, const Json& config) {
   // Only when set, so that run folders made before the flag existed resume.
   if (p.pose_int8) o["pose_int8"] = true;
   if (p.pose_bf16) o["pose_bf16"] = true;
+  if (p.precision != "auto") o["precision"] = p.precision;
   return o;
 }
 

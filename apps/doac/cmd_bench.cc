@@ -107,6 +107,7 @@ void RunBench(const BenchArgs& a) {
               {"optimize", a.perception.optimize},
               {"pose_int8", a.perception.pose_int8},
               {"pose_bf16", a.perception.pose_bf16},
+              {"precision", PrecisionJson(p->precision_report())},
               {"omp_wait_policy", omp ? omp : ""},
               {"gomp_spincount", spin ? spin : ""},
               {"tiled", a.perception.tiled},

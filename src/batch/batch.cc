@@ -477,6 +477,7 @@ BatchReport RunBatch(const BatchOptions& opts_in) {
                          {"detections", ts.detections},
                          {"captures", r.captures},
                          {"capture_type", r.summary.capture_type},
+                         {"precision", PrecisionJsonIfKnown(perceiver->precision_report())},
                          {"seconds", secs},
                          {"shard", shard_text},
                          {"host", HostName()},

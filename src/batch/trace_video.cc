@@ -30,6 +30,7 @@ TraceVideoStats TraceVideo(std::unique_ptr<VideoSource> source, Perceiver& perce
   header.fps = src.fps();
   const std::vector<std::string>& classes = perceiver.DetClasses();
   for (size_t i = 0; i < classes.size(); ++i) header.det_classes[static_cast<int>(i)] = classes[i];
+  header.precision = PrecisionJsonIfKnown(perceiver.precision_report());
   TraceWriter writer(trace_path, header);
 
   TraceVideoStats stats;

@@ -129,6 +129,7 @@ ReplayResult ReplayOne(const std::string& source, const std::string& name,
   lo.capture.source = source;
   lo.capture.class_names = names;
   lo.capture.config_digest = ConfigDigest(cfg);
+  lo.capture.precision = feed->Precision();
   lo.capture.reid = ReidContextFromConfig(
       cfg, "",
       IsTraceSource(source) ? "" : fs::path(opts.perception.detector_path).filename().string());

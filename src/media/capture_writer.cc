@@ -334,6 +334,7 @@ Json CaptureWriter::RecordJson(const CaptureRecord& r, const CaptureFiles& files
                          : Json();
   j["time_utc"] = r.time_utc;
   j["detector"] = r.detector;
+  if (!r.precision.is_null()) j["precision"] = r.precision;
   return j;
 }
 

@@ -60,6 +60,8 @@ struct CaptureRecord {
   int frame_width = 0, frame_height = 0;
   std::optional<Telemetry> telemetry;
   std::string config_digest;  // ConfigDigest(config)
+  // The models' precision (PrecisionJson, core/precision.h); null = not known.
+  Json precision;
   // For re-identification (issue 13); empty / absent when the front end
   // does not know them.
   std::string mission_id;               // the mission; individual key = mission_id + "/" + track_id

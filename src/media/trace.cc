@@ -123,6 +123,7 @@ std::string TraceHeaderLine(const TraceHeader& h) {
   Json det = Json::object();
   for (const auto& [id, name] : h.det_classes) det[std::to_string(id)] = name;
   j["det_classes"] = det;
+  if (!h.precision.is_null()) j["precision"] = h.precision;
   return j.dump();
 }
 
@@ -222,6 +223,8 @@ TraceReader::TraceReader(const std::string& path, Log log)
         header_.det_classes[std::stoi(k)] = v.get<std::string>();
       }
     }
+    if (j.contains("precision") && j.at("precision").is_object())
+      header_.precision = j["precision"];
   } catch (const Json::exception& e) {
     throw Error(where + ": bad header field: " + e.what());
   } catch (const std::logic_error&) {

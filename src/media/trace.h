@@ -4,7 +4,8 @@
 //
 //   {"doac_trace": 1, "source": "DJI_0042.MP4", "width": 3840, "height": 2160,
 //    "fps": 29.97, "pose_classes": ["front", "front-left", ...],
-//    "det_classes": {"0": "zebra", "1": "giraffe"}}
+//    "det_classes": {"0": "zebra", "1": "giraffe"},
+//    "precision": {"requested": "auto", "pose": "bf16", "detector": "fp32", ...}}
 //   {"frame": 1, "t": 0.0, "detections": [{"xyxy": [x1, y1, x2, y2],
 //    "conf": 0.91, "cls": 0, "pose": [p0, ..., p7]}]}
 //
@@ -23,6 +24,7 @@
 #include <vector>
 
 #include "core/atomic_file.h"
+#include "core/config.h"
 #include "core/sanitize.h"
 #include "core/types.h"
 
@@ -37,6 +39,9 @@ struct TraceHeader {
   // means canonical order (PoseName of 0..7).
   std::vector<std::string> pose_classes;
   std::map<int, std::string> det_classes;  // detector class names by id
+  // What precision the models ran in (PrecisionJson, core/precision.h);
+  // null when not known (written by hand, or before --precision).
+  Json precision;
 };
 
 struct TraceFrame {

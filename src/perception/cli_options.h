@@ -63,12 +63,18 @@ inline void AddPerceptionFlags(CLI::App* sub, PerceptionOptions* o, bool require
       ->check(Within(0, 1000));
   sub->add_flag("!--no-freeze", o->freeze, "do not torch::jit::freeze the models");
   sub->add_flag("--optimize", o->optimize, "also run torch::jit::optimize_for_inference");
+  sub->add_option("--precision", o->precision,
+                  "model precision: auto (the fastest this processor runs natively, kept only "
+                  "when it agrees with fp32 on a built-in check at load time), fp32, bf16 (pose "
+                  "and detector) or int8 (pose); see docs/models.md")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "fp32", "bf16", "int8"}));
   sub->add_flag("--pose-int8", o->pose_int8,
-                "run the pose ViT's block linears in dynamic int8 (DINOv2 .pth checkpoints only; "
-                "see docs/pose-models.md)");
+                "the same as --precision int8: the pose ViT's block linears in dynamic int8 "
+                "(DINOv2 .pth checkpoints only; see docs/pose-models.md)");
   sub->add_flag("--pose-bf16", o->pose_bf16,
-                "run the pose ViT's GEMMs in bfloat16 (DINOv2 .pth checkpoints only; fast on "
-                "CPUs with AVX512-BF16 or AMX; see docs/pose-models.md)");
+                "the same as --precision bf16: GEMMs in bfloat16 (the pose ViT from DINOv2 .pth "
+                "checkpoints only; fast on CPUs with AVX512-BF16 or AMX; see docs/pose-models.md)");
 }
 
 // How long an idle OpenMP thread spins before it sleeps. libgomp reads

@@ -89,7 +89,7 @@ std::unique_ptr<PoseBackend> LoadNativePoseBackend(
   }
   Dinov2Options opts;
   opts.device = ParseDevice(rt.device);
-  opts.bf16 = rt.pose_bf16 || NativeBf16FromEnv();
+  opts.bf16 = rt.pose_bf16 || (rt.pose_bf16_from_env && NativeBf16FromEnv());
   opts.int8 = rt.pose_int8;
   if (opts.int8 && opts.bf16) {
     throw Error(pth_path +

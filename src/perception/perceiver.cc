@@ -12,7 +12,10 @@
 
 #include "core/error.h"
 #include "core/sanitize.h"
+#include "perception/cpu_features.h"
+#include "perception/native_pose.h"
 #include "perception/pose_classifier.h"
+#include "perception/precision_check.h"
 #include "perception/runtime.h"
 #include "perception/yolo_detector.h"
 
@@ -34,9 +37,10 @@ class TorchPerceiver : public Perceiver {
     rt.freeze = o.freeze;
     rt.optimize = o.optimize;
     rt.warmup = o.warmup;
-    rt.pose_int8 = o.pose_int8;
-    rt.pose_bf16 = o.pose_bf16;
-    ParseDevice(rt.device);  // a bad --device fails before any model loads
+    rt.pose_bf16_from_env = false;  // RequestedPrecision reads it
+    const Precision req = RequestedPrecision(o);
+    const bool on_cpu =
+        ParseDevice(rt.device).is_cpu();  // a bad --device fails before any model loads
     ApplyThreads(rt.threads);
     DetectorOptions d;
     d.path = o.detector_path;
@@ -48,9 +52,61 @@ class TorchPerceiver : public Perceiver {
     d.classes = o.classes;
     d.tiled = o.tiled;
     d.tile_overlap = o.tile_overlap;
-    detector_ = std::make_unique<YoloDetector>(d, rt);
-    if (!o.pose_path.empty())
-      pose_ = std::make_unique<PoseClassifier>(LoadPoseBackend(o.pose_path, rt), o.pose_path, rt);
+
+    // Which precision each model runs in.
+    const CpuFeatures& cpu = DetectCpuFeatures();
+    report_.requested = PrecisionName(req);
+    report_.cpu = cpu.Summary();
+    Precision pose_p = req, det_p = req == Precision::kBf16 ? Precision::kBf16 : Precision::kFp32;
+    if (req == Precision::kAuto) {
+      bool native_pose = false;
+      try {
+        native_pose = !o.pose_path.empty() && !IsTorchScriptFile(o.pose_path);
+      } catch (const Error&) {
+        // The loader names the unreadable file below.
+      }
+      const AutoPrecisionPick pick = AutoPrecision(cpu, on_cpu, native_pose);
+      pose_p = pick.pose;
+      det_p = pick.detector;
+      report_.auto_pose = PrecisionName(pose_p);
+      report_.auto_detector = PrecisionName(det_p);
+    }
+    auto rt_for = [&](Precision p, bool pose, bool warm) {
+      RuntimeOptions r = rt;
+      r.pose_bf16 = pose && p == Precision::kBf16;
+      r.pose_int8 = pose && p == Precision::kInt8;
+      r.detector_bf16 = !pose && p == Precision::kBf16;
+      if (!warm) r.warmup = 0;
+      return r;
+    };
+    if (req == Precision::kAuto) {
+      detector_ = SelectDetector(
+          det_p,
+          [&](Precision p) { return std::make_unique<YoloDetector>(d, rt_for(p, false, true)); },
+          o.detector_path, &report_);
+    } else {
+      detector_ = std::make_unique<YoloDetector>(d, rt_for(det_p, false, true));
+      report_.detector = PrecisionName(det_p);
+    }
+    if (!o.pose_path.empty()) {
+      std::unique_ptr<PoseBackend> backend;
+      if (req == Precision::kAuto) {
+        // Loaded cold; only the one kept is warmed up.
+        backend = SelectPoseBackend(
+            pose_p,
+            [&](Precision p) { return LoadPoseBackend(o.pose_path, rt_for(p, true, false)); },
+            o.pose_path, &report_);
+        const int s = backend->info().input_size;
+        const torch::Tensor probe =
+            torch::zeros({1, 3, s, s}, torch::Device(ParseDevice(rt.device)));
+        for (int i = 0; i < rt.warmup; ++i) backend->Logits(probe);
+      } else {
+        backend = LoadPoseBackend(o.pose_path, rt_for(pose_p, true, true));
+        report_.pose = PrecisionName(pose_p);
+      }
+      pose_ = std::make_unique<PoseClassifier>(std::move(backend), o.pose_path, rt);
+    }
+    report_.passed = report_.checked && report_.fallback.empty();
   }
 
   std::vector<Detection> Process(const cv::Mat& bgr) override {
@@ -112,11 +168,13 @@ class TorchPerceiver : public Perceiver {
     return pose_->Classify(bgr, boxes);
   }
 
+  PrecisionReport precision_report() const override { return report_; }
   const std::vector<std::string>& DetClasses() const override { return detector_->names(); }
   bool HasPose() const override { return pose_ != nullptr; }
 
  private:
   int max_pose_crops_;
+  PrecisionReport report_;
   PerceptionSanitizer sanitizer_;  // reports what it dropped once, when the perceiver goes
   std::unique_ptr<YoloDetector> detector_;
   std::unique_ptr<PoseClassifier> pose_;
@@ -137,6 +195,25 @@ std::unique_ptr<Perceiver> MakePerceiver(const PerceptionOptions& opts) {
   } catch (const std::bad_alloc&) {
     throw Error(what + ": out of memory setting up the models (is the input size too large?)");
   }
+}
+
+Precision RequestedPrecision(const PerceptionOptions& o) {
+  Precision p = ParsePrecision(o.precision);
+  if (o.pose_int8 && o.pose_bf16) throw Error("--pose-int8 and --pose-bf16 exclude each other");
+  auto spelling = [&](bool on, Precision q, const char* flag) {
+    if (!on) return;
+    if (p != Precision::kAuto && p != q)
+      throw Error(std::string(flag) + " and --precision " + o.precision + " disagree");
+    p = q;
+  };
+  spelling(o.pose_int8, Precision::kInt8, "--pose-int8");
+  spelling(o.pose_bf16, Precision::kBf16, "--pose-bf16");
+  if (NativeBf16FromEnv()) {
+    if (p == Precision::kInt8)
+      throw Error("--pose-int8 and --pose-bf16 (or DOAC_NATIVE_BF16=1) exclude each other");
+    if (p == Precision::kAuto) p = Precision::kBf16;
+  }
+  return p;
 }
 
 CpuRuntimeInfo CpuRuntime() {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/precision.h"
 #include "core/types.h"
 
 namespace cv {
@@ -41,10 +42,15 @@ struct PerceptionOptions {
   bool freeze = true;     // torch::jit::freeze
   bool optimize = false;  // torch::jit::optimize_for_inference
   int warmup = 2;         // forward passes at load time
-  // Pose ViT block linears in dynamic int8 (.pth checkpoints only; docs/pose-models.md).
+  // Numeric precision of the models (core/precision.h, docs/models.md
+  // "Precision"): "auto" picks by the processor's features and keeps the
+  // pick only when it agrees with float32 on a fixed check set at load
+  // time; "fp32", "bf16" (pose and detector) or "int8" (pose; the detector
+  // stays float32) as asked, unchecked.
+  std::string precision = "auto";
+  // Older spellings: --pose-int8 is --precision int8, --pose-bf16 (and
+  // DOAC_NATIVE_BF16=1 under auto) --precision bf16.
   bool pose_int8 = false;
-  // Pose ViT GEMMs in bfloat16 (.pth checkpoints only; fast on CPUs with
-  // AVX512-BF16/AMX; docs/pose-models.md). DOAC_NATIVE_BF16=1 does the same.
   bool pose_bf16 = false;
 };
 
@@ -100,6 +106,9 @@ class Perceiver {
     (void)boxes;
     return {};
   }
+  // The precisions the models run in and, under --precision auto, the
+  // load-time agreement check (inline default for test doubles).
+  virtual PrecisionReport precision_report() const { return PrecisionReport{}; }
   // Detector class names by id.
   virtual const std::vector<std::string>& DetClasses() const = 0;
   virtual bool HasPose() const = 0;
@@ -108,6 +117,11 @@ class Perceiver {
 // Loads the models once (frozen, optimised, warmed up). Throws doac::Error
 // with one line naming the bad file.
 std::unique_ptr<Perceiver> MakePerceiver(const PerceptionOptions& opts);
+
+// The precision PerceptionOptions ask for: --precision, or its older
+// spellings (--pose-int8, --pose-bf16, DOAC_NATIVE_BF16=1 under auto).
+// Throws doac::Error when they contradict each other.
+Precision RequestedPrecision(const PerceptionOptions& opts);
 
 // How this process runs the models on the CPU, for benchmarks and logs.
 struct CpuRuntimeInfo {

@@ -19,6 +19,10 @@ struct RuntimeOptions {
   int warmup = 2;              // forward passes run once at load time
   bool pose_bf16 = false;      // pose ViT GEMMs in bfloat16 (native .pth only)
   bool pose_int8 = false;      // pose ViT block linears in dynamic int8 (native .pth only)
+  // DOAC_NATIVE_BF16=1 also turns pose_bf16 on (false: the caller resolved
+  // the precision itself, as the perceiver does for --precision).
+  bool pose_bf16_from_env = true;
+  bool detector_bf16 = false;  // detector module and input in bfloat16
 };
 
 // Parses RuntimeOptions::device. Throws doac::Error for a malformed name or

@@ -51,6 +51,12 @@ YoloDetector::YoloDetector(const DetectorOptions& opts, const RuntimeOptions& rt
   if (imgsz_ % 32 != 0)
     throw Error(path_ + ": input size " + std::to_string(imgsz_) + " is not a multiple of 32");
   names_ = !meta.names.empty() ? meta.names : opts.fallback_names;
+  // bf16: weights, buffers and activations in bfloat16 (oneDNN's bf16
+  // convolutions; fast with AMX), the input cast on every call.
+  if (rt.detector_bf16) {
+    m.to(torch::kBFloat16);
+    dtype_ = torch::kBFloat16;
+  }
   module_ = PrepareOrKeep(std::move(m), rt, path_);
   // Channels-last (NHWC strides): oneDNN's convolutions run on that layout
   // without reordering every layer's input (17 % less time for YOLO11n on
@@ -58,7 +64,7 @@ YoloDetector::YoloDetector(const DetectorOptions& opts, const RuntimeOptions& rt
   input_ = torch::full({1, 3, imgsz_, imgsz_}, 114.f / 255.f)
                .contiguous(torch::MemoryFormat::ChannelsLast);
   // Check the output contract on a blank (grey) input, then warm up.
-  const torch::Tensor y = RunForward(&module_, input_.to(device_), path_);
+  const torch::Tensor y = RunForward(&module_, input_.to(device_, dtype_), path_);
   anchors_ = YoloAnchorCount(imgsz_);
   const std::string want = "[1, 4+nc, " + std::to_string(anchors_) + "]";
   if (y.dim() != 3 || y.size(0) != 1 || y.size(1) < 5 || y.size(2) != anchors_)
@@ -74,7 +80,7 @@ YoloDetector::YoloDetector(const DetectorOptions& opts, const RuntimeOptions& rt
                 std::to_string(names_.size()) + " class names were given");
   }
   for (const auto& c : opts.classes) decode_.classes.push_back(ResolveClass(c, names_));
-  for (int i = 1; i < rt.warmup; ++i) RunForward(&module_, input_.to(device_), path_);
+  for (int i = 1; i < rt.warmup; ++i) RunForward(&module_, input_.to(device_, dtype_), path_);
 }
 
 std::vector<RawDetection> YoloDetector::DetectOne(const cv::Mat& bgr, double* pre_ms,
@@ -82,7 +88,8 @@ std::vector<RawDetection> YoloDetector::DetectOne(const cv::Mat& bgr, double* pr
   auto t0 = std::chrono::steady_clock::now();
   const Letterbox lb = ComputeLetterbox(bgr.cols, bgr.rows, imgsz_);
   LetterboxToChw(bgr, lb, input_.data_ptr<float>(), PixelLayout::kInterleaved);
-  const torch::Tensor x = device_.is_cpu() ? input_ : input_.to(device_);
+  const torch::Tensor x =
+      device_.is_cpu() && dtype_ == torch::kFloat32 ? input_ : input_.to(device_, dtype_);
   if (pre_ms) *pre_ms += MsSince(t0);
   t0 = std::chrono::steady_clock::now();
   torch::Tensor y = RunForward(&module_, x, path_);

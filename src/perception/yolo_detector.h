@@ -57,6 +57,8 @@ class YoloDetector {
   bool tiled_ = false;
   float tile_overlap_ = 0.2f;
   torch::Tensor input_;  // reused [1,3,S,S] CPU buffer
+  torch::ScalarType dtype_ =
+      torch::kFloat32;  // what the module runs in (RuntimeOptions::detector_bf16)
 };
 
 // Resolves a --classes entry (name, case-insensitive, or id) to an id.

@@ -27,6 +27,7 @@ CaptureRecord BuildCaptureRecord(const CaptureDecision& d, const FrameInput& sho
   rec.frame_height = shot.height;
   rec.telemetry = shot.telemetry;
   rec.config_digest = ctx.config_digest;
+  rec.precision = ctx.precision;
   FillReidFields(ctx.reid, d, shot, image, ctx.reid.wall_clock ? UtcNowIso() : "", &rec);
   return rec;
 }

@@ -27,6 +27,7 @@ struct CaptureContext {
   std::string profile;                   // the controller's Name()
   std::vector<std::string> class_names;  // detector class names by id (may be empty)
   std::string config_digest;             // ConfigDigest of the mission's configuration
+  Json precision;                        // the models' precision (FrameSource::Precision)
   ReidContext reid;                      // re-identification fields (run/reid_fields.h)
 };
 

@@ -204,6 +204,7 @@ FlySummary RunFly(const FlyOptions& opts) {
   lo.async_captures = true;
   lo.capture.source = opts.video;
   lo.capture.config_digest = ConfigDigest(opts.config);
+  lo.capture.precision = source.Precision();
   lo.capture.reid = ReidContextFromConfig(
       opts.config, "fly:" + UtcNowIso(),
       std::filesystem::path(opts.perception.detector_path).filename().string());

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "core/config.h"
 #include "core/types.h"
 #include "media/video_source.h"
 
@@ -52,6 +53,9 @@ class FrameSource {
   virtual cv::Mat ImageOf(int64_t frame_idx) = 0;
   // Detector class names by id (may be empty).
   virtual std::vector<std::string> ClassNames() const = 0;
+  // What precision the models ran in (PrecisionJson, core/precision.h): the
+  // perceiver's, or a trace header's; null when not known.
+  virtual Json Precision() const { return Json(); }
   // Why Next() returned false: "source_end", "video_end", "duration", ...
   virtual std::string EndReason() const { return "source_end"; }
   // Loop clock of the newest video frame received (perceived or not), for

@@ -60,6 +60,7 @@ class LiveSource : public FrameSource {
   double Now() override;
   cv::Mat ImageOf(int64_t frame_idx) override;
   std::vector<std::string> ClassNames() const override { return perceiver_->DetClasses(); }
+  Json Precision() const override { return PrecisionJsonIfKnown(perceiver_->precision_report()); }
   std::string EndReason() const override { return "video_end"; }
   double LastFrameS() override { return last_frame_s_; }
 

@@ -89,6 +89,7 @@ class TraceSource : public FrameSource {
     if (video_src_ && video_src_->ReadAt(idx, &f)) return f.bgr;
     return cv::Mat();
   }
+  Json Precision() const override { return reader_.header().precision; }
   std::vector<std::string> ClassNames() const override {
     std::vector<std::string> names;
     for (const auto& [id, name] : reader_.header().det_classes) {
@@ -181,6 +182,7 @@ class VideoModelSource : public FrameSource {
     return video_->ReadAt(idx, &old) ? old.bgr : cv::Mat();
   }
   std::vector<std::string> ClassNames() const override { return perceiver_->DetClasses(); }
+  Json Precision() const override { return PrecisionJsonIfKnown(perceiver_->precision_report()); }
 
  private:
   struct Meta {
