@@ -37,8 +37,8 @@ CpuFeatures CpuFeaturesFromFlags(const std::string& flags);
 //   pose: bf16 with AMX-BF16 or AVX512-BF16; else int8 with AVX512-VNNI or
 //         AVX-VNNI; else fp32. Only the native DINOv2 .pth path has bf16 and
 //         int8: a TorchScript pose model stays fp32.
-//   detector: bf16 with AMX-BF16; else fp32 (on AVX512-BF16 without AMX the
-//         YOLO11 convolutions ran slower in bf16, docs/models.md).
+//   detector: bf16 with AMX-BF16; else fp32 (its bf16 path is not measured
+//         on AVX512-BF16 without AMX, docs/models.md).
 //   Off the CPU (--device cuda) both stay fp32.
 struct AutoPrecisionPick {
   Precision pose = Precision::kFp32;
