@@ -121,7 +121,9 @@ TEST(PrecisionCheckTest, CheckInputsAreFixed) {
   ASSERT_EQ(a.size(), static_cast<size_t>(kPrecisionCheckCrops));
   for (size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(cv::norm(a[i], b[i], cv::NORM_INF), 0) << "crop " << i;
-    if (i) EXPECT_GT(cv::norm(a[i], a[i - 1], cv::NORM_L1), 0) << "crops differ from each other";
+    if (i > 0) {
+      EXPECT_GT(cv::norm(a[i], a[i - 1], cv::NORM_L1), 0) << "crops differ from each other";
+    }
   }
   const auto fa = PrecisionCheckFrames(2, 640, 360), fb = PrecisionCheckFrames(2, 640, 360);
   for (size_t i = 0; i < fa.size(); ++i) EXPECT_EQ(cv::norm(fa[i], fb[i], cv::NORM_INF), 0);
