@@ -173,6 +173,9 @@ if(DOAC_BUILD_TESTS)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/mavlink_interop/run.sh $<TARGET_FILE:doac>
                    ${CMAKE_CURRENT_BINARY_DIR}/mavlink_interop)
   set_tests_properties(mavlink_interop PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # Layering: no library includes apps/, evaluation none of the flight code,
+  # torch only in perception and train (tests/layers/check.sh).
+  add_test(NAME layers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/layers/check.sh)
   # Every fuzz target (fuzz/), built with clang + libFuzzer + ASan/UBSan and
   # run briefly from its seeds; long runs: fuzz/run.sh SECONDS.
   add_test(NAME fuzz_smoke COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/smoke.sh

@@ -14,11 +14,11 @@
 
 #include "apps/doac/command.h"
 #include "apps/doac/config_flags.h"
-#include "apps/doac/flag_checks.h"
 #include "batch/batch.h"
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/error.h"
+#include "core/flag_checks.h"
 #include "perception/cli_options.h"
 
 namespace doac::app {

@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "apps/doac/command.h"
-#include "apps/doac/flag_checks.h"
 #include "core/config.h"
 #include "core/error.h"
+#include "core/flag_checks.h"
 #include "perception/cli_options.h"
 #include "perception/perceiver.h"
 

@@ -8,8 +8,8 @@
 
 #include "apps/doac/command.h"
 #include "apps/doac/config_flags.h"
-#include "apps/doac/flag_checks.h"
 #include "core/config.h"
+#include "core/flag_checks.h"
 #include "export/export.h"
 
 namespace doac::app {

@@ -7,9 +7,9 @@
 #include <vector>
 
 #include "apps/doac/command.h"
-#include "apps/doac/flag_checks.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/flag_checks.h"
 #include "perception/fixture_models.h"
 
 namespace doac::app {

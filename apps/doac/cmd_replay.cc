@@ -6,9 +6,9 @@
 
 #include "apps/doac/command.h"
 #include "apps/doac/config_flags.h"
-#include "apps/doac/flag_checks.h"
 #include "core/config.h"
 #include "core/error.h"
+#include "core/flag_checks.h"
 #include "eval/replay.h"
 #include "perception/cli_options.h"
 

@@ -15,9 +15,9 @@
 
 #include "apps/doac/command.h"
 #include "apps/doac/config_flags.h"
-#include "apps/doac/flag_checks.h"
 #include "arsdk/net.h"
 #include "core/error.h"
+#include "core/flag_checks.h"
 #include "eval/sim_mission.h"
 #include "sim/scenario.h"
 #include "sim/world.h"

@@ -4,8 +4,8 @@
 #include <memory>
 
 #include "apps/doac/command.h"
-#include "apps/doac/flag_checks.h"
 #include "core/error.h"
+#include "core/flag_checks.h"
 #include "train/train_pose.h"
 
 namespace doac::app {

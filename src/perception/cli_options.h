@@ -12,7 +12,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "apps/doac/flag_checks.h"
+#include "core/flag_checks.h"
 #include "perception/perceiver.h"
 
 namespace doac {

@@ -5,8 +5,8 @@
 //   sub->add_option("--max-seconds", o.max_seconds, "...")->check(Within(0, 1e7));
 //   $ doac fly ... --max-seconds -1
 //   --max-seconds: -1 is outside [0, 10000000]
-#ifndef DOAC_APPS_DOAC_FLAG_CHECKS_H_
-#define DOAC_APPS_DOAC_FLAG_CHECKS_H_
+#ifndef DOAC_CORE_FLAG_CHECKS_H_
+#define DOAC_CORE_FLAG_CHECKS_H_
 
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -35,4 +35,4 @@ inline CLI::Validator Within(double lo, double hi) {
 
 }  // namespace doac
 
-#endif  // DOAC_APPS_DOAC_FLAG_CHECKS_H_
+#endif  // DOAC_CORE_FLAG_CHECKS_H_
