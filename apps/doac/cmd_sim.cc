@@ -23,6 +23,7 @@
 #include "eval/report.h"
 #include "eval/sim_mission.h"
 #include "eval/sitl.h"
+#include "eval/sitl_chaos.h"
 #include "sim/scenario.h"
 #include "ui/mission_view.h"
 
@@ -45,9 +46,10 @@ struct SimArgs {
   double duration = -1;
   std::string link = "inproc";
   bool no_outputs = false;
-  std::string ui;    // --ui [HOST:]PORT: watch the mission live
-  std::string gcs;   // --gcs udp://HOST:PORT: STATUSTEXT etc. to a ground station
-  double speed = 0;  // --speed: times real time (default 1 with --ui)
+  std::string ui;      // --ui [HOST:]PORT: watch the mission live
+  std::string gcs;     // --gcs udp://HOST:PORT: STATUSTEXT etc. to a ground station
+  double speed = 0;    // --speed: times real time (default 1 with --ui)
+  int64_t chaos = -1;  // --chaos SEED: a chaos flight over MAVLink (eval/sitl_chaos.h)
 };
 
 std::atomic<bool> g_stop{false};
@@ -107,6 +109,19 @@ void Run(const SimArgs& a) {
   else if (a.duration != -1)
     throw Error("--duration: must be > 0 seconds");
   const Json cfg = SimMissionConfig(base, sim::LoadScenario(a.scenario), sets);
+  if (a.chaos >= 0) {  // one long flight over MAVLink with faults from the seed
+    if (!mavlink) throw Error("--chaos: needs --link mavlink");
+    ChaosFlightOptions co;
+    co.flight_s = a.duration > 0 ? a.duration : 3600;
+    co.chaos.seed = static_cast<uint64_t>(a.chaos);
+    co.out_dir = a.out;
+    const ChaosFlightResult r = RunSitlChaosFlight(cfg, a.policy, a.seed, co);
+    std::printf("%s", ChaosTable(r.summary).c_str());
+    std::printf("summary: %s/chaos.json\n", a.out.c_str());
+    if (!r.ok)
+      throw Error("--chaos: a fault went unanswered or late, memory grew or a record broke");
+    return;
+  }
   std::vector<std::string> policies = a.compare ? kPolicies : std::vector<std::string>{a.policy};
   const bool watched = !a.ui.empty() || !a.gcs.empty() || a.speed > 0;
   if (a.speed < 0) throw Error("--speed: must be > 0 (times real time)");
@@ -221,6 +236,11 @@ void Setup(CLI::App& app) {
   sub->add_option("--speed", a->speed,
                   "fly at this many times real time (default 1 with --ui; otherwise as fast as "
                   "possible)");
+  sub->add_option("--chaos", a->chaos,
+                  "with --link mavlink: one flight of --duration (default 3600) s with faults "
+                  "injected at random from SEED; prints the answers against their bounds and "
+                  "writes chaos.json under --out")
+      ->check(Within(0, 9.2e18));
   sub->callback([a] { Run(*a); });
 }
 

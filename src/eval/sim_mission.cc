@@ -92,7 +92,8 @@ SimEpisodeResult FlySimEpisode(const SimEpisodeSpec& spec, SimPlant* plant,
   GroundTruthObserver truth(&camera, tc);
   lo.observers.push_back(&truth);
   if (spec.customize) spec.customize(&camera, &lo);
-  const MissionResult mr = RunMission(&camera, lo);
+  std::unique_ptr<FrameSource> wrapped = spec.wrap_source ? spec.wrap_source(&camera) : nullptr;
+  const MissionResult mr = RunMission(wrapped ? wrapped.get() : &camera, lo);
 
   SimEpisodeResult res;
   SimEpisodeMetrics& m = res.metrics;

@@ -42,6 +42,10 @@ struct SimEpisodeSpec {
   // options: a front end adds observers that draw the source's exposures
   // (the live web view) or sets the loop's stop / abort flags.
   std::function<void(SimCameraSource*, MissionLoopOptions*)> customize = nullptr;
+  // Called once after `customize`: a source the mission reads instead of the
+  // camera, wrapping it (SITL fault injection, eval/sitl_chaos.h). Null: the
+  // camera itself.
+  std::function<std::unique_ptr<FrameSource>(SimCameraSource*)> wrap_source = nullptr;
 };
 
 struct SimEpisodeMetrics {

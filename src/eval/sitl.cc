@@ -20,8 +20,9 @@ double ProcessCpuSeconds() {
 SimEpisodeResult RunSitlMission(const SimEpisodeSpec& spec, const SitlOptions& opts,
                                 SitlLinkStats* link_stats, const ControllerFactory& make) {
   const double cpu0 = ProcessCpuSeconds();
-  SitlPlant plant(sim::WorldConfigFromConfig(spec.config), spec.seed,
-                  SitlPlantConfigFor(spec.config, opts.autopilot, opts.port, opts.realtime));
+  SitlPlantConfig pc = SitlPlantConfigFor(spec.config, opts.autopilot, opts.port, opts.realtime);
+  pc.before_step = opts.before_step;
+  SitlPlant plant(sim::WorldConfigFromConfig(spec.config), spec.seed, pc);
   SimEpisodeResult res = FlySimEpisode(
       spec, &plant, "sitl:" + opts.autopilot + ":seed" + std::to_string(spec.seed), make);
   plant.Finish();

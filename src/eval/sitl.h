@@ -15,6 +15,7 @@
 #define DOAC_EVAL_SITL_H_
 
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "eval/sim_mission.h"
@@ -26,6 +27,9 @@ struct SitlOptions {
   std::string autopilot = "px4";  // "px4" or "ardupilot"
   int port = 0;                   // autopilot's UDP port on 127.0.0.1; 0 = any free
   bool realtime = false;          // pace frames at the camera rate (for watching in a GCS)
+  // Before each world step, on the loop's thread: the autopilot and the
+  // world's time (fault injection, eval/sitl_chaos.h). Null: none.
+  std::function<void(SimAutopilot*, double)> before_step;
 };
 
 // Flies one mission over MAVLink: the same configuration, seed, outputs

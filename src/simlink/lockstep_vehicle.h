@@ -16,8 +16,13 @@ class LockstepVehicle : public Vehicle {
  public:
   // `inner` must outlive this object; `received` counts the setpoints the
   // simulated drone has taken in so far.
-  LockstepVehicle(Vehicle* inner, std::function<uint64_t()> received)
-      : inner_(inner), received_(std::move(received)) {}
+  // `while_blocked`, when set, runs each command that waits for the
+  // drone's answer (mode, arm, land, return, ...): a lockstep plant serves
+  // its simulated drone meanwhile, so the answer comes although the world
+  // stands still.
+  using Blocking = std::function<VehicleResult(const std::function<VehicleResult()>&)>;
+  LockstepVehicle(Vehicle* inner, std::function<uint64_t()> received, Blocking while_blocked = {})
+      : inner_(inner), received_(std::move(received)), while_blocked_(std::move(while_blocked)) {}
 
   Telemetry GetTelemetry() override { return inner_->GetTelemetry(); }
   VehicleStatus GetStatus() override { return inner_->GetStatus(); }
@@ -27,14 +32,28 @@ class LockstepVehicle : public Vehicle {
     inner_->SendVelocity(cmd);
   }
   void TriggerCamera() override { inner_->TriggerCamera(); }
-  VehicleResult StartOffboard() override { return inner_->StartOffboard(); }
-  VehicleResult StopOffboard() override { return inner_->StopOffboard(); }
-  VehicleResult Engage() override { return inner_->Engage(); }
-  VehicleResult BeginClimb(double alt_m) override { return inner_->BeginClimb(alt_m); }
+  VehicleResult StartOffboard() override {
+    return Blocked([this] { return inner_->StartOffboard(); });
+  }
+  VehicleResult StopOffboard() override {
+    return Blocked([this] { return inner_->StopOffboard(); });
+  }
+  VehicleResult Engage() override {
+    return Blocked([this] { return inner_->Engage(); });
+  }
+  VehicleResult BeginClimb(double alt_m) override {
+    return Blocked([this, alt_m] { return inner_->BeginClimb(alt_m); });
+  }
   bool AutopilotClimbs() override { return inner_->AutopilotClimbs(); }
-  VehicleResult HoldPosition() override { return inner_->HoldPosition(); }
-  VehicleResult Land() override { return inner_->Land(); }
-  VehicleResult ReturnToLaunch() override { return inner_->ReturnToLaunch(); }
+  VehicleResult HoldPosition() override {
+    return Blocked([this] { return inner_->HoldPosition(); });
+  }
+  VehicleResult Land() override {
+    return Blocked([this] { return inner_->Land(); });
+  }
+  VehicleResult ReturnToLaunch() override {
+    return Blocked([this] { return inner_->ReturnToLaunch(); });
+  }
   double Now() override { return inner_->Now(); }
 
   // True once per sent setpoint, with the count the drone's must exceed.
@@ -46,8 +65,12 @@ class LockstepVehicle : public Vehicle {
   }
 
  private:
+  VehicleResult Blocked(const std::function<VehicleResult()>& f) {
+    return while_blocked_ ? while_blocked_(f) : f();
+  }
   Vehicle* inner_;
   std::function<uint64_t()> received_;
+  Blocking while_blocked_;
   uint64_t before_ = 0;
   bool sent_ = false;
 };

@@ -78,22 +78,38 @@ SitlPlant::SitlPlant(const sim::WorldConfig& cfg, uint64_t seed, const SitlPlant
   SimAutopilot* ap = ap_.get();
   mav_ = std::make_unique<MavlinkVehicle>("udp://127.0.0.1:" + std::to_string(ap->port()),
                                           pc.vehicle, [ap] { return ap->now(); });
-  vehicle_ =
-      std::make_unique<LockstepVehicle>(mav_.get(), [ap] { return ap->setpoints_received(); });
-  // Hand-over (mode, arm) with the autopilot answering in real time while
+  // A command that waits for an answer (hand-over, a failsafe's return or
+  // land, a re-engage) runs with the autopilot answering in real time while
   // the world stands still (World::Step(0) changes nothing and draws no
   // random number): the mission then starts from the very world the
-  // in-process simulator starts from, for the same seed.
-  std::atomic<bool> stop{false};
-  std::thread t([&] {
-    while (!stop) {
-      ap->Step(0);  // sends what falls due at t = 0 (heartbeat, telemetry)
-      ap->Service(5);
+  // in-process simulator starts from, for the same seed, and a failsafe in
+  // mid-mission is answered instead of timing out.
+  auto serve = [ap](const std::function<VehicleResult()>& f) {
+    std::atomic<bool> stop{false};
+    std::thread t([&] {
+      while (!stop) {
+        ap->Step(0);  // sends what falls due now (heartbeat, telemetry)
+        ap->Service(5);
+      }
+    });
+    VehicleResult r;
+    try {
+      r = f();
+    } catch (...) {
+      stop = true;
+      t.join();
+      throw;
     }
+    stop = true;
+    t.join();
+    return r;
+  };
+  vehicle_ = std::make_unique<LockstepVehicle>(
+      mav_.get(), [ap] { return ap->setpoints_received(); }, serve);
+  const VehicleResult ok = serve([&] {
+    return mav_->Takeoff(cfg.drone.start_alt_m) ? VehicleResult::Ok()
+                                                : VehicleResult::Fail(VehicleResult::kDenied, "");
   });
-  const bool ok = mav_->Takeoff(cfg.drone.start_alt_m);
-  stop = true;
-  t.join();
   if (!ok) throw Error("sitl: the simulated " + pc.autopilot + " refused control");
   next_wall_ = MonotonicSeconds();
 }
@@ -119,6 +135,7 @@ void SitlPlant::Advance(double dt) {
   } else {
     ap_->Service(0);
   }
+  if (cfg_.before_step) cfg_.before_step(ap_.get(), world_.t());
   ap_->Step(dt);
   for (int i = 0; i < 500 && mav_->messages_received() < ap_->messages_sent(); ++i) {
     std::this_thread::sleep_for(std::chrono::microseconds(100));

@@ -11,6 +11,7 @@
 #define DOAC_SIMLINK_PLANT_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -59,6 +60,9 @@ struct SitlPlantConfig {
   int port = 0;                   // autopilot's UDP port on 127.0.0.1; 0 = any free
   bool realtime = false;          // pace frames at the camera rate (for watching in a GCS)
   MavlinkVehicleConfig vehicle;   // doac's side of the link
+  // Called on the loop's thread before each world step with the autopilot
+  // and the world's time (fault injection: simlink/chaos.h). Null: none.
+  std::function<void(SimAutopilot*, double)> before_step;
 };
 
 // The plant's link for a doac configuration: doac's side is the vehicle the

@@ -1,0 +1,94 @@
+// A short chaos flight over loopback MAVLink: faults at a high rate, every
+// one answered within its bound, every record whole, the summary written.
+#include "eval/sitl_chaos.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <set>
+
+#include "core/atomic_file.h"
+#include "eval/sim_mission.h"
+#include "sim/scenario.h"
+
+namespace doac {
+namespace {
+
+std::string Scratch(const std::string& name) {
+  const std::string dir =
+      ::testing::TempDir() + "/doac_chaos_" + name + "_" + std::to_string(::getpid());
+  std::filesystem::remove_all(dir);
+  MakeDirs(dir);
+  return dir;
+}
+
+// Every fault about every 8 s of flight, short ones, so two minutes see each kind.
+ChaosConfig Busy(uint64_t seed) {
+  ChaosConfig c;
+  c.seed = seed;
+  c.per_hour = {450, 450, 450, 450, 450, 450, 120, 120};
+  c.min_s = {1.5, 1.5, 1.0, 0.3, 6, 1.5, 0, 0};
+  c.max_s = {3, 3, 2, 1, 10, 3, 0, 0};
+  c.start_grace_s = 2;
+  c.settle_s = 1;
+  return c;
+}
+
+TEST(SitlChaos, EveryFaultIsAnsweredWithinItsBoundAndNoRecordBreaks) {
+  const std::string dir = Scratch("busy");
+  ChaosFlightOptions o;
+  o.flight_s = 120;
+  o.chaos = Busy(3);
+  o.out_dir = dir;
+  o.rss_every_s = 10;
+  o.log = [](const std::string&) {};
+  const Json cfg = SimMissionConfig(Json::object(), sim::LoadScenario("herd"), {});
+  const ChaosFlightResult r = RunSitlChaosFlight(cfg, "orbit", 1, o);
+  const Json& s = r.summary;
+  std::printf("%s", ChaosTable(s).c_str());
+
+  // The summary on disk is the one returned.
+  ASSERT_TRUE(std::filesystem::exists(dir + "/chaos.json"));
+  EXPECT_EQ(Json::parse(ReadFile(dir + "/chaos.json")), s);
+
+  std::set<std::string> kinds;
+  int exercised = 0;
+  for (const Json& inj : s["injections"]) {
+    if (!inj["exercised"].get<bool>()) continue;
+    ++exercised;
+    kinds.insert(inj["fault"].get<std::string>());
+    EXPECT_TRUE(inj.contains("time_to_action_ms")) << inj.dump();
+    EXPECT_TRUE(inj.value("within_bound", false)) << inj.dump();
+  }
+  EXPECT_GE(exercised, 8) << s.dump(1);
+  EXPECT_GE(kinds.size(), 5u) << s.dump(1);
+  EXPECT_TRUE(s["all_within_bounds"].get<bool>()) << s.dump(1);
+  EXPECT_TRUE(s["unprompted_actions"].empty()) << s["unprompted_actions"].dump();
+  // A re-engage after each takeover put the autopilot back in OFFBOARD.
+  EXPECT_EQ(s["reengage"]["back_in_control"], s["reengage"]["requested"]);
+
+  const Json& rec = s["records"];
+  EXPECT_TRUE(rec["ok"].get<bool>()) << rec.dump();
+  EXPECT_EQ(rec["capture_json_torn"], 0);
+  EXPECT_EQ(rec["capture_missing"], 0);
+  EXPECT_EQ(rec["events_bad_rows"], 0);
+  EXPECT_GT(rec["events_rows"].get<int64_t>(), 1000);
+  EXPECT_NEAR(s["flight_s"].get<double>(), 120, 1.5);
+  EXPECT_GE(s["rss"]["samples_s_kib"].size(), 10u);
+  EXPECT_TRUE(r.ok);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SitlChaos, NoRatesNoFaults) {
+  ChaosConfig none;
+  none.per_hour.fill(0);
+  ChaosInjector idle(none);
+  idle.BeginSortie(nullptr, 0, nullptr);
+  for (int i = 0; i < 3000; ++i) idle.Tick(i * 0.1);
+  EXPECT_TRUE(idle.injections().empty());
+  EXPECT_TRUE(idle.AllWithinBounds());
+}
+
+}  // namespace
+}  // namespace doac
