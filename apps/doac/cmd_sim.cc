@@ -46,10 +46,12 @@ struct SimArgs {
   double duration = -1;
   std::string link = "inproc";
   bool no_outputs = false;
-  std::string ui;      // --ui [HOST:]PORT: watch the mission live
-  std::string gcs;     // --gcs udp://HOST:PORT: STATUSTEXT etc. to a ground station
-  double speed = 0;    // --speed: times real time (default 1 with --ui)
-  int64_t chaos = -1;  // --chaos SEED: a chaos flight over MAVLink (eval/sitl_chaos.h)
+  std::string ui;    // --ui [HOST:]PORT: watch the mission live
+  std::string gcs;   // --gcs udp://HOST:PORT: STATUSTEXT etc. to a ground station
+  double speed = 0;  // --speed: times real time (default 1 with --ui)
+
+  // --chaos SEED: a chaos flight over MAVLink (eval/sitl_chaos.h); -1: none.
+  int64_t chaos = -1;
 };
 
 std::atomic<bool> g_stop{false};

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -62,19 +64,44 @@ class ChaosSource : public FrameSource {
   double last_frame_s_;
 };
 
-// Every capture the mission handed to its writer, with its time.
+// Every capture the mission handed to its writer, with its time, and the
+// writer's progress: captures are written one at a time, in order, so the
+// oldest one not yet on disk is the one being written (or next).
 struct CaptureLog : MissionObserver {
   struct Entry {
-    double t;
+    double t, wall;  // world time, monotonic clock
     std::string json;
   };
   SimCameraSource* camera = nullptr;
   ChaosInjector* chaos = nullptr;
   std::vector<Entry> entries;
+  std::deque<size_t> pending;      // into entries: queued, not yet on disk
+  double last_done_t = -1e9;       // world time the newest write was seen done
+  double last_done_wall = -1e9;    // and the monotonic clock then
+  size_t at_risk_from = SIZE_MAX;  // entries from here were unwritten when the disk filled
+
   void OnCapture(const MissionCapture& c) override {
     const double t = camera->world().t();
     chaos->OnCapture(t);
-    entries.push_back({t, c.files.json});
+    entries.push_back({t, MonotonicSeconds(), c.files.json});
+    if (!c.files.json.empty()) pending.push_back(entries.size() - 1);
+  }
+  void OnFrame(const FrameEvent&) override {
+    const double now = camera->world().t();
+    while (!pending.empty() && fs::exists(entries[pending.front()].json)) {
+      last_done_t = now;
+      last_done_wall = MonotonicSeconds();
+      pending.pop_front();
+    }
+    if (pending.empty()) {
+      chaos->OnWriterFront(-1, -1);
+    } else {
+      const Entry& e = entries[pending.front()];
+      chaos->OnWriterFront(std::max(e.t, last_done_t), std::max(e.wall, last_done_wall));
+    }
+  }
+  void DiskFull() {
+    if (at_risk_from == SIZE_MAX) at_risk_from = pending.empty() ? entries.size() : pending.front();
   }
 };
 
@@ -105,8 +132,10 @@ struct RecordCheck {
   int64_t events_expected = 0;  // frames the controller stepped on
 };
 
-void CheckRecords(const std::string& dir, const CaptureLog& caps, double disk_full_from,
-                  const MissionResult& mr, RecordCheck* rc) {
+// A capture not on disk is lost to the full disk when it was still to be
+// written as the disk filled (CaptureLog::at_risk_from); otherwise missing.
+void CheckRecords(const std::string& dir, const CaptureLog& caps, const MissionResult& mr,
+                  RecordCheck* rc) {
   const fs::path cdir = fs::path(dir) / "captures";
   if (fs::is_directory(cdir)) {
     for (const auto& e : fs::directory_iterator(cdir)) {
@@ -117,20 +146,22 @@ void CheckRecords(const std::string& dir, const CaptureLog& caps, double disk_fu
       }
       if (e.path().extension() != ".json") continue;
       try {
-        (void)Json::parse(ReadFile(e.path().string()));
+        const Json rec = Json::parse(ReadFile(e.path().string()));
+        if (!rec.is_object()) throw Error("not an object");
         ++rc->capture_json;
       } catch (const std::exception&) {
         ++rc->torn;
       }
     }
   }
-  for (const CaptureLog::Entry& c : caps.entries) {
+  for (size_t i = 0; i < caps.entries.size(); ++i) {
+    const CaptureLog::Entry& c = caps.entries[i];
     if (c.json.empty()) {
       ++rc->dropped;
       continue;
     }
     if (fs::exists(c.json)) continue;
-    if (disk_full_from >= 0 && c.t >= disk_full_from) {
+    if (i >= caps.at_risk_from) {
       ++rc->lost_to_disk_full;
     } else {
       ++rc->missing;
@@ -206,7 +237,6 @@ ChaosFlightResult RunSitlChaosFlight(const Json& config, const std::string& poli
     std::unique_ptr<FailsafeSupervisor> sup;
     CaptureLog caps;
     caps.chaos = &chaos;
-    double disk_full_from = -1;  // world time of this sortie's first full disk
     SimEpisodeSpec spec{cfg, policy, seed + static_cast<uint64_t>(sortie - 1), dir};
     spec.customize = [&](SimCameraSource* camera, MissionLoopOptions* lo) {
       sup = std::make_unique<FailsafeSupervisor>(FailsafeFromSafety(lo->command_path.safety),
@@ -231,17 +261,16 @@ ChaosFlightResult RunSitlChaosFlight(const Json& config, const std::string& poli
     SitlOptions so;
     so.autopilot = o.autopilot;
     bool begun = false;
-    double world_t0 = 0, world_now = 0;
+    double world_t0 = 0;
     so.before_step = [&](SimAutopilot* ap, double world_t) {
       if (!begun) {
         begun = true;
         world_t0 = world_t;
         chaos.BeginSortie(ap, flight_t - world_t0, [&, captures](bool full) {
-          if (full && disk_full_from < 0) disk_full_from = world_now;
+          if (full) caps.DiskFull();
           SetDiskFull(captures, full);
         });
       }
-      world_now = world_t;
       chaos.Tick(world_t);
       const double ft = flight_t + (world_t - world_t0);
       if (ft >= next_rss) {
@@ -260,7 +289,7 @@ ChaosFlightResult RunSitlChaosFlight(const Json& config, const std::string& poli
     chaos.EndSortie();
     SetDiskFull(captures, false);  // a fault still on at the end
     fslog.Close();
-    CheckRecords(dir, caps, disk_full_from, r.mission, &rc);
+    CheckRecords(dir, caps, r.mission, &rc);
     const double flown = r.metrics.sim_seconds;
     flight_t += flown;
     sorties.push_back({{"sortie", sortie},

@@ -43,7 +43,8 @@ TEST(SitlChaos, EveryFaultIsAnsweredWithinItsBoundAndNoRecordBreaks) {
   o.out_dir = dir;
   o.rss_every_s = 10;
   o.log = [](const std::string&) {};
-  const Json cfg = SimMissionConfig(Json::object(), sim::LoadScenario("herd"), {});
+  const Json cfg =
+      SimMissionConfig(Json::object(), sim::LoadScenario("herd"), {"sim.restart_when_done=true"});
   const ChaosFlightResult r = RunSitlChaosFlight(cfg, "orbit", 1, o);
   const Json& s = r.summary;
   std::printf("%s", ChaosTable(s).c_str());
@@ -76,6 +77,41 @@ TEST(SitlChaos, EveryFaultIsAnsweredWithinItsBoundAndNoRecordBreaks) {
   EXPECT_GT(rec["events_rows"].get<int64_t>(), 1000);
   EXPECT_NEAR(s["flight_s"].get<double>(), 120, 1.5);
   EXPECT_GE(s["rss"]["samples_s_kib"].size(), 10u);
+  EXPECT_TRUE(r.ok);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SitlChaos, AFullDiskHoldsEndsTheSortieAndTearsNoRecord) {
+  const std::string dir = Scratch("disk");
+  ChaosFlightOptions o;
+  o.flight_s = 180;
+  o.chaos.seed = 5;
+  o.chaos.per_hour.fill(0);
+  o.chaos.per_hour[static_cast<int>(ChaosFault::kDiskFull)] = 300;
+  o.chaos.min_s[static_cast<int>(ChaosFault::kDiskFull)] = 20;
+  o.chaos.max_s[static_cast<int>(ChaosFault::kDiskFull)] = 30;
+  o.out_dir = dir;
+  o.log = [](const std::string&) {};
+  const Json cfg =
+      SimMissionConfig(Json::object(), sim::LoadScenario("herd"), {"sim.restart_when_done=true"});
+  // The paper's policy, restarted after each capture, captures often.
+  const ChaosFlightResult r = RunSitlChaosFlight(cfg, "paper", 1, o);
+  const Json& s = r.summary;
+  std::printf("%s", ChaosTable(s).c_str());
+  const Json& disk = s["faults"]["disk_full"];
+  EXPECT_GE(disk["exercised"].get<int>(), 1) << s.dump(1);
+  EXPECT_EQ(disk["within_bound"], disk["exercised"]) << s.dump(1);
+  // sink_error is latched: the sortie ended and the next one flew on.
+  EXPECT_GE(s["sorties"].size(), 2u) << s["sorties"].dump() << s["injections"].dump();
+  EXPECT_NE(s["sorties"][0]["failsafe"].get<std::string>().find("sink_error"), std::string::npos);
+  const Json& rec = s["records"];
+  EXPECT_EQ(rec["capture_json_torn"], 0) << rec.dump();
+  EXPECT_EQ(rec["capture_missing"], 0) << rec.dump();
+  EXPECT_EQ(rec["events_bad_rows"], 0) << rec.dump();
+  EXPECT_EQ(rec["events_rows"], rec["events_expected"]) << rec.dump();
+  // The capture folder is back where it was, with every finished record.
+  EXPECT_FALSE(std::filesystem::is_regular_file(dir + "/sortie_01/captures"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/sortie_01/captures.away"));
   EXPECT_TRUE(r.ok);
   std::filesystem::remove_all(dir);
 }

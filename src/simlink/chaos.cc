@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "vehicle/vehicle.h"  // MonotonicSeconds
+
 namespace doac {
 namespace {
 
@@ -49,8 +51,12 @@ ChaosExpectation ChaosExpected(ChaosFault f) {
       return {"hold", {"stale_perception", "video_stall"}, 0.6};
     case ChaosFault::kCorruptFrames:  // as the video read error
       return {"hold", {"video_error"}, 0.15};
-    case ChaosFault::kDiskFull:  // no row in the table: one second of flight
-      return {"hold", {"sink_error"}, 1.0};
+    case ChaosFault::kDiskFull:
+      // No row in the table; this code's bound. The writer is not in
+      // lockstep (it runs on the wall clock while the world runs ~30 times
+      // faster), so this one is timed on the wall clock: the failing write
+      // (or the one under way as the disk filled) to the hold.
+      return {"hold", {"sink_error"}, 0.5};
     case ChaosFault::kPilotTakeover:  // the 1 Hz heartbeat shows it
       return {"yield", {"pilot_takeover"}, 1.1};
     case ChaosFault::kBatteryLow:  // SYS_STATUS at 2 Hz
@@ -76,6 +82,7 @@ void ChaosInjector::BeginSortie(SimAutopilot* ap, double flight_t0,
   supervisor_continue_ = true;
   may_command_ = true;
   stop_pending_ = false;
+  writer_front_t_ = -1e9;
   reengage_ = false;
   stop_ = false;
   current_ = -1;
@@ -102,6 +109,7 @@ void ChaosInjector::Start(ChaosFault f) {
   inj.fault = f;
   inj.sortie = sortie_;
   inj.t_inject = Now();
+  inj.wall_inject = MonotonicSeconds();
   inj.t_trigger = f == ChaosFault::kDiskFull ? -1 : inj.t_inject;
   inj.exercised = f != ChaosFault::kDiskFull;
   std::uniform_real_distribution<double> dur(cfg_.min_s[i], std::max(cfg_.min_s[i], cfg_.max_s[i]));
@@ -109,7 +117,8 @@ void ChaosInjector::Start(ChaosFault f) {
   injections_.push_back(inj);
   current_ = static_cast<int>(injections_.size()) - 1;
   clear_at_ = inj.t_inject + inj.duration_s;
-  next_fault_t_ = -1;  // the next waits until this one is over and answered
+  next_fault_t_ = -1;
+  settled_since_ = inj.t_inject;  // the next waits until this one is over and answered
   switch (f) {
     case ChaosFault::kLinkLost:
       ap_->set_transmitting(false);
@@ -119,6 +128,8 @@ void ChaosInjector::Start(ChaosFault f) {
       break;
     case ChaosFault::kDiskFull:
       if (set_disk_full_) set_disk_full_(true);
+      // A capture still to be written fails now or when its turn comes.
+      if (writer_front_t_ > -1e8) injections_[current_].exercised = true;
       break;
     case ChaosFault::kPilotTakeover:
       ap_->SimulatePilotTakeover();
@@ -148,22 +159,19 @@ void ChaosInjector::Clear() {
       break;
     case ChaosFault::kDiskFull:
       if (set_disk_full_) set_disk_full_(false);
-      // sink_error is latched: once answered the sortie is over.
-      if (inj.exercised) stop_pending_ = true;
       break;
     default:
       break;
   }
   active_ = ChaosFault::kCount;
+  settled_since_ = Now();
 }
 
 void ChaosInjector::Tick(double world_t) {
   world_t_ = world_t;
   const double now = Now();
-  if (stop_pending_ && current_ >= 0) {
-    const ChaosInjection& inj = injections_[current_];
-    if (inj.answered() || now - inj.t_trigger > cfg_.answer_window_s) stop_ = true;
-  }
+  // A latched hold (sink_error): the sortie is over once the disk is back.
+  if (stop_pending_ && active_ != ChaosFault::kDiskFull) stop_ = true;
   if (active_ == ChaosFault::kPilotTakeover) {
     ChaosInjection& inj = injections_[current_];
     if (inj.t_reengage < 0 && now >= clear_at_) {
@@ -182,8 +190,15 @@ void ChaosInjector::Tick(double world_t) {
     return;
   }
   if (next_fault_t_ < 0) {
-    // After a fault: wait until the supervisor lets the mission fly again.
-    const bool calm = supervisor_continue_ && may_command_;
+    // After a fault: wait for its answer, then until the supervisor lets
+    // the mission fly again.
+    bool calm = supervisor_continue_ && may_command_;
+    if (current_ >= 0) {
+      const ChaosInjection& inj = injections_[current_];
+      if (inj.exercised && !inj.answered() && now - inj.t_trigger <= cfg_.answer_window_s) {
+        calm = false;
+      }
+    }
     if (!calm) {
       settled_since_ = now;
     } else if (now - settled_since_ >= cfg_.settle_s) {
@@ -207,16 +222,20 @@ void ChaosInjector::EndSortie() {
   }
   ap_ = nullptr;
   set_disk_full_ = nullptr;
+  stop_pending_ = false;
+  stop_ = false;  // the next sortie's loop reads it before its first step
+  reengage_ = false;
 }
 
 void ChaosInjector::OnCapture(double world_t) {
   if (active_ != ChaosFault::kDiskFull || current_ < 0) return;
-  ChaosInjection& inj = injections_[current_];
-  const double t = flight_t0_ + world_t;
   // A write queued in the last second may land after the disk is back.
-  if (inj.t_trigger >= 0 || clear_at_ - t < 1.0) return;
-  inj.t_trigger = t;
-  inj.exercised = true;
+  if (clear_at_ - (flight_t0_ + world_t) >= 1.0) injections_[current_].exercised = true;
+}
+
+void ChaosInjector::OnWriterFront(double world_t, double wall_s) {
+  writer_front_t_ = world_t < 0 ? -1e9 : flight_t0_ + world_t;
+  writer_front_wall_ = wall_s;
 }
 
 void ChaosInjector::OnFailsafe(const FailsafeEvent& e) {
@@ -227,13 +246,22 @@ void ChaosInjector::OnFailsafe(const FailsafeEvent& e) {
   const std::string action = e.may_command ? FailsafeActionName(e.action) : "yield";
   const std::string cause = FailsafeConditionName(e.condition);
   if (action == "continue") return;
+  if (e.condition == FailsafeCondition::kSinkError) stop_pending_ = true;
   if (current_ >= 0) {
     ChaosInjection& inj = injections_[current_];
     const ChaosExpectation x = ChaosExpected(inj.fault);
     const bool expected =
         action == x.action && std::find(x.causes.begin(), x.causes.end(), cause) != x.causes.end();
+    if (!inj.answered() && expected && inj.fault == ChaosFault::kDiskFull && inj.t_trigger < 0) {
+      // The failing write began when the disk went full (a write under
+      // way) or when the writer took up the capture it failed on.
+      inj.t_trigger = std::max(inj.t_inject, writer_front_t_);
+      inj.wall_trigger = std::max(inj.wall_inject, writer_front_wall_);
+      inj.exercised = true;
+    }
     if (!inj.answered() && inj.t_trigger >= 0 && t >= inj.t_trigger && expected) {
       inj.t_action = t;
+      inj.wall_action = MonotonicSeconds();
       inj.action = action;
       inj.cause = cause;
       return;
@@ -284,6 +312,7 @@ Json ChaosInjector::Summary() const {
                                  {"action", x.action},
                                  {"causes", x.causes},
                                  {"bound_ms", std::round(1000 * x.bound_s)},
+                                 {"clock", f == ChaosFault::kDiskFull ? "monotonic" : "flight"},
                                  {"max_ms", answered ? std::round(1000 * max_s) : -1},
                                  {"mean_ms", answered ? std::round(1000 * sum_s / answered) : -1}};
   }

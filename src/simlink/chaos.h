@@ -14,7 +14,8 @@
 //   corrupt_frames   frames that fail to decode (frame_corrupt(); the
 //                    source reports video_error and drops them)
 //   disk_full        capture writes fail for a while (set_disk_full hook);
-//                    timed from the first capture written meanwhile;
+//                    timed from the write that failed (OnWriterFront), or
+//                    from the disk going full while a write was under way;
 //                    sink_error is latched, so the sortie then ends
 //   pilot_takeover   SimulatePilotTakeover, then the operator re-engages
 //                    (take_reengage()) after the drawn time
@@ -75,7 +76,8 @@ struct ChaosConfig {
   std::array<double, static_cast<int>(ChaosFault::kCount)> max_s = {8, 8, 5, 2, 60, 10, 0, 0};
   double start_grace_s = 5;  // after each sortie's start, no fault
   double settle_s = 2;       // after the supervisor is back to continue, no fault
-  // Faults only this long after injection: the answer must have come.
+  // A takeover's re-engage must have put the autopilot back in control
+  // within this (s).
   double answer_window_s = 5;
 };
 
@@ -84,7 +86,7 @@ struct ChaosInjection {
   ChaosFault fault = ChaosFault::kCount;
   int sortie = 0;
   double t_inject = 0;   // flight clock
-  double t_trigger = 0;  // when the fault bit: t_inject, or the first failing write (disk)
+  double t_trigger = 0;  // when the fault bit: t_inject, or the failing write (disk)
   double t_clear = -1;   // when it was undone (-1: still on, or instantaneous)
   double duration_s = 0;
   bool exercised = true;  // disk_full: a capture was written while full
@@ -92,8 +94,14 @@ struct ChaosInjection {
   std::string action, cause;
   double t_reengage = -1;         // takeover: the operator's re-engage
   double t_back_in_control = -1;  // takeover: the autopilot in OFFBOARD/GUIDED again
+  // The monotonic clock at injection, trigger and action (disk_full is
+  // timed on it: the capture writer is not in lockstep).
+  double wall_inject = 0, wall_trigger = 0, wall_action = -1;
   bool answered() const { return t_action >= 0; }
-  double time_to_action() const { return t_action - t_trigger; }
+  // Flight clock; disk_full: monotonic clock.
+  double time_to_action() const {
+    return fault == ChaosFault::kDiskFull ? wall_action - wall_trigger : t_action - t_trigger;
+  }
 };
 
 class ChaosInjector {
@@ -112,6 +120,12 @@ class ChaosInjector {
   void OnFailsafe(const FailsafeEvent& e);
   // A capture was handed to the writer at world time t.
   void OnCapture(double world_t);
+  // Each tick: when the writer began the oldest capture not yet on disk
+  // (world time and monotonic clock: its queueing or the previous one's
+  // completion, whichever came later); negative when none is waiting. Captures are written in
+  // order on the wall clock, behind the lockstep world, so a full disk is
+  // timed from the write that failed: this one, or the disk going full.
+  void OnWriterFront(double world_t, double wall_s);
 
   // For the mission's frame source and loop.
   bool video_stalled() const { return active_ == ChaosFault::kVideoStall; }
@@ -152,7 +166,9 @@ class ChaosInjector {
   int current_ = -1;  // index into injections_ of the newest fault
   bool supervisor_continue_ = true;
   bool may_command_ = true;
-  bool stop_pending_ = false;  // disk_full cleared: stop once answered
+  bool stop_pending_ = false;     // sink_error latched: stop once the disk is back
+  double writer_front_t_ = -1e9;  // flight clock; < -1e8: the writer is idle
+  double writer_front_wall_ = -1e9;
   double settled_since_ = 0;
   std::atomic<bool> reengage_{false};
   std::atomic<bool> stop_{false};
