@@ -310,13 +310,27 @@ ChaosFlightResult RunSitlChaosFlight(const Json& config, const std::string& poli
   }
   rss.push_back({std::round(flight_t), ReadRssKib()});
 
-  // Memory: from the sample at the baseline to the end (the first minutes
-  // fill caches, pools and the capture history).
-  long base_kib = -1, end_kib = rss.back()[1].get<long>(), max_kib = 0;
-  for (const Json& s : rss) {
-    if (base_kib < 0 && s[0].get<double>() >= o.rss_baseline_s) base_kib = s[1].get<long>();
-    if (s[0].get<double>() >= o.rss_baseline_s) max_kib = std::max(max_kib, s[1].get<long>());
+  // Memory: the median VmRSS of the two minutes after the baseline (the
+  // first minutes fill caches and pools) against the median of the last
+  // five samples; single samples spike while a capture is being drawn and
+  // written.
+  auto median = [](std::vector<long> v) {
+    if (v.empty()) return -1L;
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  std::vector<long> first, last;
+  long max_kib = 0;
+  for (const Json& x : rss) {
+    const double t = x[0].get<double>();
+    const long kib = x[1].get<long>();
+    if (t >= o.rss_baseline_s && t < o.rss_baseline_s + 120) first.push_back(kib);
+    if (t >= o.rss_baseline_s) max_kib = std::max(max_kib, kib);
   }
+  for (size_t i = rss.size() >= 5 ? rss.size() - 5 : 0; i < rss.size(); ++i) {
+    last.push_back(rss[i][1].get<long>());
+  }
+  const long base_kib = median(first), end_kib = median(last);
   const bool rss_checked = base_kib > 0 && flight_t > o.rss_baseline_s + 60;
   const double growth = base_kib > 0 ? 100.0 * (end_kib - base_kib) / base_kib : 0;
   const bool rss_ok = !rss_checked || growth < o.rss_max_growth_pct;
@@ -332,8 +346,8 @@ ChaosFlightResult RunSitlChaosFlight(const Json& config, const std::string& poli
   s["sorties"] = sorties;
   s["rss"] = {{"samples_s_kib", rss},
               {"baseline_s", o.rss_baseline_s},
-              {"baseline_kib", base_kib},
-              {"end_kib", end_kib},
+              {"baseline_median_kib", base_kib},
+              {"end_median_kib", end_kib},
               {"max_after_baseline_kib", max_kib},
               {"growth_pct", std::round(growth * 100) / 100},
               {"checked", rss_checked},
@@ -376,9 +390,11 @@ std::string ChaosTable(const Json& s) {
       << re["requested"].get<int>() << " back in OFFBOARD, max "
       << Fmt("%.0f ms", re["max_ms"].get<double>()) << " (flight clock)\n";
   const Json& m = s["rss"];
-  out << "VmRSS: " << m["baseline_kib"].get<long>() << " KiB at "
-      << Fmt("%.0f", m["baseline_s"].get<double>()) << " s, " << m["end_kib"].get<long>()
-      << " KiB at the end (" << Fmt("%+.2f %%", m["growth_pct"].get<double>())
+  out << "VmRSS (medians): " << m["baseline_median_kib"].get<long>() << " KiB at "
+      << Fmt("%.0f", m["baseline_s"].get<double>()) << "-"
+      << Fmt("%.0f", m["baseline_s"].get<double>() + 120) << " s, "
+      << m["end_median_kib"].get<long>() << " KiB over the last 5 samples ("
+      << Fmt("%+.2f %%", m["growth_pct"].get<double>())
       << (m["checked"].get<bool>() ? "" : ", not checked: flight too short")
       << "), max after baseline " << m["max_after_baseline_kib"].get<long>() << " KiB\n";
   const Json& r = s["records"];
