@@ -350,8 +350,8 @@ TEST(Replay, BadInputsAreOneLineErrors) {
     EXPECT_NE(std::string(e.what()).find("--detector"), std::string::npos) << e.what();
   }
   WriteFileAtomic((dir / "broken.jsonl").string(),
-                  "{\"doac_trace\": 1, \"width\": 10, "
-                  "\"height\": 10}\n{\"frame\": 1, \n");  // not the last line: not a torn write
+                  "{\"doac_trace\": 1, \"width\": 100, "
+                  "\"height\": 100}\n{\"frame\": 1, \n");  // not the last line: not a torn write
   try {
     Replay({(dir / "broken.jsonl").string()}, o);
     FAIL();

@@ -104,6 +104,32 @@ bool RepairNonFiniteLiterals(const std::string& line, std::string* out) {
   return changed;
 }
 
+std::string FormatLimit(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// Header "width"/"height": absent, null or 0 (unknown: taken from the video),
+// else an integer in [kTraceMinSide, kTraceMaxSide], checked before it is
+// narrowed (4294968576 must not wrap to 1280).
+int FrameSide(const Json& j, const char* key, const std::string& where) {
+  auto it = j.find(key);
+  if (it == j.end() || it->is_null()) return 0;
+  const std::string bad = where + ": \"" + key + "\": " + it->dump();
+  const std::string range = " (an integer in " + std::to_string(kTraceMinSide) + ".." +
+                            std::to_string(kTraceMaxSide) + "; 0 or absent: unknown)";
+  if (!it->is_number_integer()) throw Error(bad + " is not a frame side" + range);
+  if (it->is_number_unsigned() ? it->get<uint64_t>() > static_cast<uint64_t>(kTraceMaxSide)
+                               : it->get<int64_t>() > kTraceMaxSide) {
+    throw Error(bad + " is too large a frame side" + range);
+  }
+  const int64_t v = it->get<int64_t>();
+  if (v == 0) return 0;
+  if (v < kTraceMinSide) throw Error(bad + " is too small a frame side" + range);
+  return static_cast<int>(v);
+}
+
 }  // namespace
 
 std::string TraceHeaderLine(const TraceHeader& h) {
@@ -196,23 +222,22 @@ TraceReader::TraceReader(const std::string& path, Log log)
       throw Error(where + ": unsupported trace version " + std::to_string(header_.version));
     }
     header_.source = j.value("source", std::string());
-    header_.width = j.value("width", 0);
-    header_.height = j.value("height", 0);
-    if (j.contains("fps")) {
+    header_.width = FrameSide(j, "width", where);
+    header_.height = FrameSide(j, "height", where);
+    if ((header_.width == 0) != (header_.height == 0)) {
+      throw Error(where + ": frame size " + std::to_string(header_.width) + "x" +
+                  std::to_string(header_.height) +
+                  ": give both \"width\" and \"height\" or neither");
+    }
+    if (j.contains("fps") && !j.at("fps").is_null()) {
       const Json& fps = j.at("fps");
       const double v = fps.is_number() ? fps.get<double>() : std::nan("");
-      if (std::isfinite(v) && v > 0 && v <= 1000) {
-        header_.fps = v;
-      } else {
-        Warn(where + ": \"fps\": " + fps.dump() +
-             " is not a frame rate in (0, 1000]; ignored (frame times come from \"t\", the "
-             "video or 30 fps)");
+      if (!(v == 0 || (v >= kTraceMinFps && v <= kTraceMaxFps))) {
+        throw Error(where + ": \"fps\": " + fps.dump() + " is not a frame rate in [" +
+                    FormatLimit(kTraceMinFps) + ", " + FormatLimit(kTraceMaxFps) +
+                    "] (0 or absent: unknown)");
       }
-    }
-    if (header_.width < 0 || header_.height < 0 || header_.width > 100000 ||
-        header_.height > 100000) {
-      throw Error(where + ": frame size " + std::to_string(header_.width) + "x" +
-                  std::to_string(header_.height) + " is not a video's (width/height in 0..100000)");
+      header_.fps = v;
     }
     if (j.contains("pose_classes")) {
       header_.pose_classes = j.at("pose_classes").get<std::vector<std::string>>();
@@ -292,6 +317,13 @@ bool TraceReader::Next(TraceFrame* f) {
         sanitizer_.Count("frame time", "non-finite, negative or beyond 1e7 s");
       }
     }
+    if (frames_read_ > 0 && f->t < last_t_) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "%.9g s after %.9g s", f->t, last_t_);
+      throw Error(where + ": frame " + std::to_string(f->frame) + ": \"t\" " + buf +
+                  " (time must not decrease)");
+    }
+    last_t_ = f->t;
     f->detections.clear();
     auto dit = j.find("detections");
     if (dit != j.end()) {

@@ -28,6 +28,14 @@
 
 namespace doac {
 
+// What a trace header may hold (TraceReader refuses the rest): a frame side
+// in [kTraceMinSide, kTraceMaxSide] px and a frame rate in [kTraceMinFps,
+// kTraceMaxFps]; 0 means unknown for both.
+inline constexpr int kTraceMinSide = 16;
+inline constexpr int kTraceMaxSide = 16384;
+inline constexpr double kTraceMinFps = 0.1;
+inline constexpr double kTraceMaxFps = 1000;
+
 struct TraceHeader {
   int version = 1;
   std::string source;  // the video the trace came from; may be empty
@@ -72,8 +80,11 @@ class TraceWriter {
 // outside [0, 1e6] are dropped, pose vectors that are not probabilities are
 // dropped, a frame time that is non-finite, negative or beyond 1e7 s is
 // replaced by (frame - 1) / fps; NaN and Infinity literals (not JSON; older
-// doac wrote them) read as non-finite values. A header fps that is not in
-// (0, 1000] is ignored. A last line without its newline that is not JSON is a
+// doac wrote them) read as non-finite values. A trace is refused (doac::Error
+// naming file and line) when its header fps is not in [0.1, 1000] (0 or absent:
+// unknown), its width or height is not an integer in [16, 16384] (both 0 or
+// absent: unknown, taken from the video) or a frame's time is less than the
+// frame's before it (time must not decrease). A last line without its newline that is not JSON is a
 // torn write: the frames before it are read, with one warning. What was
 // dropped is reported once, at the end of the trace, through `log`
 // (default: stderr).
@@ -100,6 +111,7 @@ class TraceReader {
   std::ifstream in_;
   int64_t line_no_ = 0;
   int64_t last_frame_ = 0;
+  double last_t_ = 0;  // the time of the frame before
   int64_t frames_read_ = 0;
   TraceHeader header_;
   std::array<int, kNumPoses> file_to_canon_{};

@@ -137,7 +137,7 @@ TEST(Trace, WriterRejectsBadPoseNames) {
 TEST(Trace, MissingTimeFollowsFps) {
   const std::string p = TmpPath("notime.jsonl");
   WriteFileAtomic(p,
-                  "{\"doac_trace\": 1, \"width\": 10, \"height\": 10, \"fps\": 10}\n"
+                  "{\"doac_trace\": 1, \"width\": 100, \"height\": 100, \"fps\": 10}\n"
                   "{\"frame\": 11, \"detections\": []}\n");
   const auto f = ReadTrace(p);
   ASSERT_EQ(f.size(), 1u);
@@ -229,7 +229,7 @@ TEST(Trace, OutOfRangeValuesAreDroppedCountedAndReportedOnce) {
   };
   const std::string ok = "10, 10, 50, 50";
   WriteFileAtomic(p,
-                  "{\"doac_trace\": 1, \"width\": 100, \"height\": 100, \"fps\": -5}\n"
+                  "{\"doac_trace\": 1, \"width\": 100, \"height\": 100}\n"
                   "{\"frame\": 1, \"t\": -1e9, \"detections\": [" +
                       det(ok, "55", "0", "") + ", " + det(ok, "-3", "0", "") + ", " +
                       det(ok, "0.5", "1099511627776", "") + ", " +
@@ -240,11 +240,7 @@ TEST(Trace, OutOfRangeValuesAreDroppedCountedAndReportedOnce) {
                       det(ok, "0.7", "3", "0, 0, 0, 1, 0, 0, 0, 0") + "]}\n");
   Logged logged;
   TraceReader r(p, logged.log());
-  EXPECT_EQ(r.header().fps, 0);  // -5 ignored, with a warning
-  ASSERT_EQ(logged.lines.size(), 1u);
-  EXPECT_NE(logged.lines[0].find("range.jsonl:1: \"fps\": -5 is not a frame rate"),
-            std::string::npos)
-      << logged.lines[0];
+  EXPECT_EQ(r.header().fps, 0);  // unknown
   TraceFrame f;
   ASSERT_TRUE(r.Next(&f));
   EXPECT_DOUBLE_EQ(f.t, 0);            // -1e9 replaced (no fps: 0)
@@ -253,10 +249,10 @@ TEST(Trace, OutOfRangeValuesAreDroppedCountedAndReportedOnce) {
   EXPECT_FALSE(f.detections[1].pose.has_value());
   EXPECT_EQ(f.detections[2].cls, 3);
   ASSERT_TRUE(f.detections[2].pose.has_value());
-  EXPECT_EQ(logged.lines.size(), 1u);  // nothing more until the end
+  EXPECT_TRUE(logged.lines.empty());  // nothing until the end
   EXPECT_FALSE(r.Next(&f));
-  ASSERT_EQ(logged.lines.size(), 2u);
-  const std::string& rep = logged.lines[1];
+  ASSERT_EQ(logged.lines.size(), 1u);
+  const std::string& rep = logged.lines[0];
   EXPECT_NE(rep.find("range.jsonl: dropped 5 detections ("), std::string::npos) << rep;
   EXPECT_NE(rep.find("2 conf not in [0, 1]"), std::string::npos) << rep;
   EXPECT_NE(rep.find("1 class id outside [0, 1e6]"), std::string::npos) << rep;
@@ -266,7 +262,69 @@ TEST(Trace, OutOfRangeValuesAreDroppedCountedAndReportedOnce) {
   EXPECT_NE(rep.find("1 frame time"), std::string::npos) << rep;
   EXPECT_EQ(r.dropped(), 8);
   EXPECT_FALSE(r.Next(&f));
-  EXPECT_EQ(logged.lines.size(), 2u);  // reported once
+  EXPECT_EQ(logged.lines.size(), 1u);  // reported once
+}
+
+// Abuse (issue 26): each of these was read without a word. The error names
+// the file and line, and reading stops there (nothing is replayed).
+TEST(Trace, RefusesTimeRunningBackwards) {
+  const std::string p = TmpPath("backwards.jsonl");
+  WriteFileAtomic(p, std::string(kHdr) + "{\"frame\": 1, \"t\": 94, \"detections\": []}\n" +
+                         "{\"frame\": 2, \"t\": 0.1, \"detections\": []}\n");
+  const std::string e = ErrorOf(p);
+  EXPECT_NE(e.find("backwards.jsonl:3: frame 2: \"t\" 0.1 s after 94 s (time must not decrease)"),
+            std::string::npos)
+      << e;
+  // Equal times are fine (a frame read twice by a decoder).
+  WriteFileAtomic(p, std::string(kHdr) + "{\"frame\": 1, \"t\": 1, \"detections\": []}\n" +
+                         "{\"frame\": 2, \"t\": 1, \"detections\": []}\n");
+  EXPECT_EQ(ReadTrace(p).size(), 2u);
+}
+
+TEST(Trace, RefusesAbsurdFps) {
+  const std::string p = TmpPath("fps.jsonl");
+  for (const std::string fps : {"1e-300", "-5", "0.05", "1001", "\"30\""}) {
+    WriteFileAtomic(p, "{\"doac_trace\": 1, \"width\": 100, \"height\": 100, \"fps\": " + fps +
+                           "}\n{\"frame\": 100, \"detections\": []}\n");
+    const std::string e = ErrorOf(p);
+    EXPECT_NE(e.find("fps.jsonl:1: \"fps\": "), std::string::npos) << fps << ": " << e;
+    EXPECT_NE(e.find("is not a frame rate in [0.1, 1000]"), std::string::npos) << e;
+  }
+  for (const std::string fps : {"0", "0.1", "1000", "29.97"}) {
+    WriteFileAtomic(p, "{\"doac_trace\": 1, \"width\": 100, \"height\": 100, \"fps\": " + fps +
+                           "}\n{\"frame\": 1, \"detections\": []}\n");
+    EXPECT_EQ(ErrorOf(p), "") << fps;
+  }
+}
+
+TEST(Trace, RefusesFrameSidesThatWrapOrAreOutOfRange) {
+  const std::string p = TmpPath("size.jsonl");
+  struct Case {
+    std::string w, h, why;
+  };
+  const std::vector<Case> cases = {
+      {"4294968576", "720", "\"width\": 4294968576 is too large"},  // 2^32 + 1280
+      {"1280", "18446744073709551615", "\"height\": 18446744073709551615 is too large"},
+      {"1", "1", "\"width\": 1 is too small"},
+      {"1280", "15", "\"height\": 15 is too small"},
+      {"-1280", "720", "\"width\": -1280 is too small"},
+      {"16385", "720", "\"width\": 16385 is too large"},
+      {"1280.5", "720", "\"width\": 1280.5 is not a frame side"},
+      {"1280", "0", "give both \"width\" and \"height\" or neither"},
+  };
+  for (const Case& c : cases) {
+    WriteFileAtomic(p, "{\"doac_trace\": 1, \"width\": " + c.w + ", \"height\": " + c.h +
+                           ", \"fps\": 30}\n{\"frame\": 1, \"detections\": []}\n");
+    const std::string e = ErrorOf(p);
+    EXPECT_NE(e.find("size.jsonl:1: "), std::string::npos) << c.w << "x" << c.h << ": " << e;
+    EXPECT_NE(e.find(c.why), std::string::npos) << c.w << "x" << c.h << ": " << e;
+  }
+  for (const auto& [w, h] : std::vector<std::pair<std::string, std::string>>{
+           {"16", "16"}, {"16384", "16384"}, {"0", "0"}, {"3840", "2160"}}) {
+    WriteFileAtomic(p, "{\"doac_trace\": 1, \"width\": " + w + ", \"height\": " + h +
+                           "}\n{\"frame\": 1, \"detections\": []}\n");
+    EXPECT_EQ(ErrorOf(p), "") << w << "x" << h;
+  }
 }
 
 }  // namespace
