@@ -78,6 +78,7 @@ struct Telemetry {
   double t = 0;  // seconds since mission start
   bool has_gps = false;
   double lat_deg = 0, lon_deg = 0;
+  // NaN = unknown (a value that failed a range check); records leave it out.
   double alt_abs_m = 0;  // above mean sea level
   double alt_rel_m = 0;  // above take-off / ground
   // Local NED position and velocity (m, m/s) where known.

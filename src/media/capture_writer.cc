@@ -78,7 +78,7 @@ ExifTelemetry ExifTelemetryOf(const Telemetry& t) {
   if (e.gps) {
     // Above sea level when the source knows it (DJI abs_alt), else the
     // height above take-off (the JSON record says which).
-    const bool abs = t.alt_abs_m != 0;
+    const bool abs = std::isfinite(t.alt_abs_m) && t.alt_abs_m != 0;
     const double alt = abs ? t.alt_abs_m : t.alt_rel_m;
     const char* key = abs ? "alt_abs_m" : "alt_rel_m";
     if (std::isfinite(alt) && alt >= -1000 && alt <= 20000) {
@@ -159,8 +159,9 @@ Json TelemetryJson(const Telemetry& t) {
     j["lat_deg"] = t.lat_deg;
     j["lon_deg"] = t.lon_deg;
   }
-  j["alt_abs_m"] = t.alt_abs_m;
-  j["alt_rel_m"] = t.alt_rel_m;
+  // An unknown altitude (NaN: failed a range check) is left out, not 0 m.
+  if (std::isfinite(t.alt_abs_m)) j["alt_abs_m"] = t.alt_abs_m;
+  if (std::isfinite(t.alt_rel_m)) j["alt_rel_m"] = t.alt_rel_m;
   if (t.has_local) {
     j["ned_m"] = {t.north_m, t.east_m, t.down_m};
     j["ned_vel_mps"] = {t.vn, t.ve, t.vd};

@@ -165,7 +165,8 @@ TEST(CaptureWriter, TelemetryFailingRangeChecksIsLeftOutOfExifAndTheRecordSaysWh
        "",
        {{"altitude", "alt_abs_m -5000000000 outside [-1000, 20000] m"},
         {"time", "\"2023-13-45T99:99:00\" is not a calendar time"}}},
-      {0.5, 37.0, std::nan(""), "", true, false, "", {{"altitude", "alt_abs_m is not finite"}}},
+      // Unknown (an SRT altitude failing its range check): the relative one.
+      {0.5, 37.0, std::nan(""), "", true, true, "", Json()},  // no exif_omitted
       {std::nan(""), 37.0, 100, "", false, false, "", {{"gps", "lat_deg is not finite"}}},
   };
   int frame = 100;
@@ -189,9 +190,30 @@ TEST(CaptureWriter, TelemetryFailingRangeChecksIsLeftOutOfExifAndTheRecordSaysWh
     const std::string text = ReadFile(f.json);
     EXPECT_EQ(text.find("nan"), std::string::npos) << text;  // nlohmann writes null
     const Json j = Json::parse(text);
-    EXPECT_EQ(j["telemetry"]["exif_omitted"], c.omitted) << frame << ": " << j["telemetry"];
-    EXPECT_EQ(j["telemetry"]["exif_altitude"], c.alt ? "alt_abs_m" : "none") << frame;
+    EXPECT_EQ(j["telemetry"].value("exif_omitted", Json()), c.omitted)
+        << frame << ": " << j["telemetry"];
+    EXPECT_EQ(j["telemetry"]["exif_altitude"], !c.alt                  ? "none"
+                                               : std::isnan(c.alt_abs) ? "alt_rel_m"
+                                                                       : "alt_abs_m")
+        << frame;
+    // An unknown altitude is left out of the record, not written as 0 or null.
+    EXPECT_EQ(j["telemetry"].contains("alt_abs_m"), !std::isnan(c.alt_abs)) << frame;
   }
+}
+
+TEST(CaptureWriter, UnknownAltitudesAreLeftOutOfTheRecord) {
+  const fs::path dir = FreshDir("noalt");
+  CaptureWriter w({dir.string()});
+  CaptureRecord rec = TestRecord();
+  rec.telemetry->alt_abs_m = std::nan("");
+  rec.telemetry->alt_rel_m = std::nan("");
+  const CaptureFiles f = w.Write(rec, TestFrame());
+  EXPECT_FALSE(ReadExif(f.frame_jpg).has_alt);
+  const Json t = Json::parse(ReadFile(f.json))["telemetry"];
+  EXPECT_FALSE(t.contains("alt_abs_m")) << t;
+  EXPECT_FALSE(t.contains("alt_rel_m")) << t;
+  EXPECT_EQ(t["exif_altitude"], "none");
+  EXPECT_TRUE(t["lat_deg"].is_number());  // the rest stays
 }
 
 TEST(CaptureWriter, NoFrameMeansRecordOnly) {

@@ -136,12 +136,42 @@ std::string Utf16ToUtf8(const std::string& text, size_t start, bool big_endian) 
   return out;
 }
 
+// The longest video an SRT time may point into (hours).
+constexpr int64_t kMaxSrtHours = 999;
+
+// "HH:MM:SS,mmm" (or '.'), spaces around it allowed: unsigned digits only, so
+// "-5:00:00,000" and "99999999999:00:00,000" are refused (they were read as
+// -18000 s and, overflowing, 4.4e12 s). Hours 0..kMaxSrtHours, minutes and
+// seconds 0..59, 1 to 3 digits of milliseconds.
 bool ParseTimestamp(const std::string& s, double* t) {
-  int h, m, sec, ms;
-  char sep;
-  if (std::sscanf(s.c_str(), " %d:%d:%d%c%d", &h, &m, &sec, &sep, &ms) != 5) return false;
-  if (sep != ',' && sep != '.') return false;
-  *t = h * 3600.0 + m * 60.0 + sec + ms / 1000.0;
+  size_t i = 0;
+  auto skip_spaces = [&] {
+    while (i < s.size() && (s[i] == ' ' || s[i] == '\t')) ++i;
+  };
+  // Up to `max_digits` digits (at least one) as a number.
+  auto digits = [&](size_t max_digits, int64_t* v) {
+    const size_t start = i;
+    *v = 0;
+    while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i])) &&
+           i - start < max_digits) {
+      *v = *v * 10 + (s[i] - '0');
+      ++i;
+    }
+    return i > start && !(i < s.size() && std::isdigit(static_cast<unsigned char>(s[i])));
+  };
+  int64_t h, m, sec, ms;
+  skip_spaces();
+  if (!digits(3, &h) || h > kMaxSrtHours || i >= s.size() || s[i++] != ':') return false;
+  if (!digits(2, &m) || m > 59 || i >= s.size() || s[i++] != ':') return false;
+  if (!digits(2, &sec) || sec > 59 || i >= s.size() || (s[i] != ',' && s[i] != '.')) return false;
+  ++i;
+  const size_t ms_start = i;
+  if (!digits(3, &ms)) return false;
+  for (size_t k = i - ms_start; k < 3; ++k) ms *= 10;  // "00:00:01,5" is 1.5 s
+  skip_spaces();
+  if (i != s.size()) return false;
+  *t = static_cast<double>(h) * 3600.0 + static_cast<double>(m) * 60.0 + static_cast<double>(sec) +
+       static_cast<double>(ms) / 1000.0;
   return true;
 }
 
@@ -149,10 +179,12 @@ bool ParseTimestamp(const std::string& s, double* t) {
 // leave out in `rejected` (reason -> count).
 void ParseBody(const std::string& body, SrtEntry* e, std::map<std::string, int64_t>* rejected) {
   Telemetry& tel = e->telemetry;
+  // A value failing the check is unknown (NaN, see Telemetry), not 0 m.
   auto altitude = [&](double v, double* out) {
     if (std::isfinite(v) && v >= -1000 && v <= 20000) {
       *out = v;
     } else {
+      *out = std::nan("");
       ++(*rejected)["altitude outside [-1000, 20000] m"];
     }
   };
@@ -245,8 +277,10 @@ SrtTrack SrtTrack::Parse(const std::string& raw, const std::string& origin) {
     const size_t arrow = timing.find("-->");
     if (arrow == std::string::npos || !ParseTimestamp(timing.substr(0, arrow), &e.start_s) ||
         !ParseTimestamp(timing.substr(arrow + 3), &e.end_s)) {
-      throw Error(origin + ":" + std::to_string(i + 1) +
-                  ": expected a timing line \"HH:MM:SS,mmm --> HH:MM:SS,mmm\"");
+      throw Error(origin + ":" + std::to_string(i + 1) + ": \"" +
+                  (timing.size() > 60 ? timing.substr(0, 60) + "..." : timing) +
+                  "\": expected a timing line \"HH:MM:SS,mmm --> HH:MM:SS,mmm\" (hours 0.." +
+                  std::to_string(kMaxSrtHours) + ", minutes and seconds 0..59, no sign)");
     }
     ++i;
     const size_t body_line = i + 1;

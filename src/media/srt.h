@@ -21,8 +21,10 @@
 //
 // Values are range-checked where they are read and left out when they fail
 // (the entry keeps its other values): positions outside +-90 / +-180
-// degrees, altitudes that are not finite or outside [-1000, 20000] m, dates
-// that are not a calendar time (2023-13-45 99:99:00). What was left out is
+// degrees, altitudes that are not finite or outside [-1000, 20000] m (left
+// unknown: NaN, never 0 m), dates that are not a calendar time (2023-13-45
+// 99:99:00). A timing line whose times are not HH:MM:SS,mmm with hours
+// 0..999, minutes and seconds 0..59 and no sign is an error naming the line. What was left out is
 // counted (rejected()) and LoadSidecar reports it in its warning. Files in
 // UTF-16 (with a byte-order mark, as some tools re-save them) are read too.
 #ifndef DOAC_MEDIA_SRT_H_

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "core/atomic_file.h"
@@ -135,6 +136,34 @@ TEST(Srt, MalformedTimingNamesFileAndLine) {
   }
 }
 
+// Abuse (issue 26): these were read as telemetry t 4.4e12 s and -18000 s.
+TEST(Srt, RefusesTimesOutOfRangeNamingFileAndLine) {
+  for (const std::string timing :
+       {"99999999999:00:00,000 --> 99999999999:00:01,000", "-5:00:00,000 --> -5:00:01,000",
+        "00:00:00,000 --> 00:61:00,000", "00:00:60,000 --> 00:00:61,000",
+        "00:00:00,0000 --> 00:00:01,000", "1000:00:00,000 --> 1000:00:01,000",
+        "00:00:00,000 --> +00:00:01,000", "00:00:00,000 --> 00:00:01,000 x"}) {
+    try {
+      SrtTrack::Parse(
+          "1\n00:00:00,000 --> 00:00:00,033\nGPS(1,2,3)\n\n2\n" + timing + "\nGPS(1,2,3)\n",
+          "abuse.SRT");
+      ADD_FAILURE() << timing << ": expected an error";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("abuse.SRT:6: \"" + timing.substr(0, 10)),
+                std::string::npos)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find("hours 0..999"), std::string::npos) << e.what();
+    }
+  }
+  // What SRT writers do write still reads.
+  const SrtTrack t = SrtTrack::Parse(
+      "1\n999:59:59,999 --> 999:59:59.999\nGPS(1,2,3)\n\n2\n 0:00:01,5 --> 0:00:02,5 \nx\n",
+      "ok.SRT");
+  ASSERT_EQ(t.entries().size(), 2u);
+  EXPECT_DOUBLE_EQ(t.entries()[0].start_s, 1.5);  // sorted by time
+  EXPECT_DOUBLE_EQ(t.entries()[1].start_s, 999 * 3600.0 + 59 * 60 + 59.999);
+}
+
 TEST(Srt, FindsSidecarOrWarns) {
   const fs::path dir = fs::path(DOAC_BINARY_DIR) / "srt_test_sidecar";
   fs::remove_all(dir);
@@ -166,9 +195,9 @@ TEST(Srt, ValuesFailingRangeChecksAreLeftOutAndCounted) {
       "bad.SRT");
   ASSERT_EQ(t.entries().size(), 3u);
   const Telemetry& a = t.entries()[0].telemetry;
-  EXPECT_TRUE(a.has_gps);  // the position is fine
-  EXPECT_EQ(a.alt_rel_m, 0);
-  EXPECT_EQ(a.alt_abs_m, 0);
+  EXPECT_TRUE(a.has_gps);                // the position is fine
+  EXPECT_TRUE(std::isnan(a.alt_rel_m));  // unknown, not 0 m
+  EXPECT_TRUE(std::isnan(a.alt_abs_m));
   EXPECT_EQ(a.utc, "");
   const Telemetry& b = t.entries()[1].telemetry;
   EXPECT_FALSE(b.has_gps);
