@@ -1,12 +1,16 @@
 #include "eval/summary.h"
 
 #include <algorithm>
+#include <cctype>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "core/closest_name.h"
 #include "core/csv.h"
 #include "core/error.h"
 
@@ -44,6 +48,30 @@ int64_t ParseCount(const std::string& s, const std::string& where) {
 
 std::string CountText(int64_t n) { return n < 0 ? "" : std::to_string(n); }
 
+// A finite number in [lo, hi] in field `field` of the row at `where`.
+double RangedNumber(const std::string& s, const std::string& field, double lo, double hi,
+                    const std::string& what, const std::string& where) {
+  const double v = ParseCsvNumber(s, where + ": " + field);
+  if (!(std::isfinite(v) && v >= lo && v <= hi)) {
+    throw Error(where + ": " + field + ": \"" + s + "\" is not " + what);
+  }
+  return v;
+}
+
+// "abs_500x500" style: abs_<w>x<h>, both positive numbers (as %g writes them).
+bool IsAbsCaptureType(const std::string& t) {
+  if (t.rfind("abs_", 0) != 0) return false;
+  const size_t x = t.find('x', 4);
+  if (x == std::string::npos) return false;
+  auto positive = [](const std::string& n) {
+    if (n.empty() || !std::isdigit(static_cast<unsigned char>(n[0]))) return false;
+    char* end = nullptr;
+    const double v = std::strtod(n.c_str(), &end);
+    return *end == '\0' && std::isfinite(v) && v > 0;
+  };
+  return positive(t.substr(4, x - 4)) && positive(t.substr(x + 1));
+}
+
 }  // namespace
 
 bool IsDamaged(const SummaryRow& r) {
@@ -58,6 +86,19 @@ void RecordDecodeStats(const DecodeStats& s, SummaryRow* row) {
 
 bool IsSuccess(const std::string& t) { return t == "ratio_threshold" || t == "abs_500x500"; }
 bool IsTimeout(const std::string& t) { return t == "timeout_best_effort"; }
+
+std::string CaptureTypeError(const std::string& t) {
+  static const std::vector<std::string> kNames = {"none", "ratio_threshold", "abs_500x500",
+                                                  "timeout_best_effort"};
+  if (std::find(kNames.begin(), kNames.end(), t) != kNames.end() || IsAbsCaptureType(t)) {
+    return "";
+  }
+  std::string why = "unknown capture type \"" + t + "\"";
+  const std::string close = ClosestName(t, kNames);
+  if (!close.empty()) why += " (did you mean \"" + close + "\"?)";
+  return why + "; known: none, ratio_threshold, abs_<w>x<h> (e.g. abs_500x500), " +
+         "timeout_best_effort";
+}
 
 std::string SummaryCsv(const std::vector<SummaryRow>& rows) {
   std::string s = std::string(kHeader) + "\n";
@@ -101,16 +142,28 @@ std::vector<SummaryRow> ReadSummaryCsv(const std::string& path) {
       throw Error(where + ": expected " + std::to_string(columns) + " fields, got " +
                   std::to_string(f.size()));
     }
+    // Every value is checked here, where summaries enter doac (replay rows,
+    // shard files, hand-edited files): nothing non-finite or negative ever
+    // reaches the aggregates.
     SummaryRow r;
     r.video = f[0];
-    r.frame = static_cast<int64_t>(ParseCsvNumber(f[1], where));
+    const char* frame_what = "a frame number (an integer >= 0)";
+    const double frame = RangedNumber(f[1], "frame", 0, 1e15, frame_what, where);
+    if (frame != std::floor(frame)) {
+      throw Error(where + ": frame: \"" + f[1] + "\" is not " + frame_what);
+    }
+    r.frame = static_cast<int64_t>(frame);
     r.capture_type = f[2];
-    r.bbox_w = ParseCsvNumber(f[3], where);
-    r.bbox_h = ParseCsvNumber(f[4], where);
-    r.det_conf = ParseCsvNumber(f[5], where);
+    const std::string type_error = CaptureTypeError(r.capture_type);
+    if (!type_error.empty()) throw Error(where + ": capture_type: " + type_error);
+    const char* side = "a box side in px (a finite number in [0, 1e6])";
+    r.bbox_w = RangedNumber(f[3], "bbox_w", 0, 1e6, side, where);
+    r.bbox_h = RangedNumber(f[4], "bbox_h", 0, 1e6, side, where);
+    r.det_conf =
+        RangedNumber(f[5], "det_conf", 0, 1, "a detector confidence (a number in [0, 1])", where);
     if (columns == 8) {
-      r.frames_decoded = ParseCount(f[6], where);
-      r.frames_expected = ParseCount(f[7], where);
+      r.frames_decoded = ParseCount(f[6], where + ": frames_decoded");
+      r.frames_expected = ParseCount(f[7], where + ": frames_expected");
     }
     rows.push_back(r);
   }

@@ -45,9 +45,16 @@ void RecordDecodeStats(const DecodeStats& stats, SummaryRow* row);
 bool IsSuccess(const std::string& capture_type);
 bool IsTimeout(const std::string& capture_type);
 
+// Why `capture_type` is not one doac writes ("none", "ratio_threshold",
+// "abs_<w>x<h>", "timeout_best_effort"), with the closest valid name; "" when
+// it is one.
+std::string CaptureTypeError(const std::string& capture_type);
+
 std::string SummaryCsv(const std::vector<SummaryRow>& rows);  // header + rows
 void WriteSummaryCsv(const std::string& path, const std::vector<SummaryRow>& rows);  // atomic
-// Throws doac::Error "path:line: ..." for a malformed file.
+// Throws doac::Error "path:line: field: ..." for a malformed file or a value
+// out of range: frame not an integer >= 0, bbox_w/bbox_h not finite in
+// [0, 1e6], det_conf not in [0, 1], an unknown capture_type (CaptureTypeError).
 std::vector<SummaryRow> ReadSummaryCsv(const std::string& path);
 
 // The name of a source's own summary row inside its folder.

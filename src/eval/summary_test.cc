@@ -105,6 +105,54 @@ TEST(Summary, QuotesAndBadFiles) {
   EXPECT_THROW(CollectSummaries({(dir / "nope").string()}), Error);
 }
 
+// Abuse (issue 26): these rows were summarized without a word (NaN means,
+// negative boxes, a typo counted as "never captured").
+TEST(Summary, RefusesNonFiniteOrNegativeValuesAndUnknownCaptureTypes) {
+  const fs::path dir =
+      fs::path(testing::TempDir()) / ("summary_abuse_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string path = (dir / "s.csv").string();
+  struct Case {
+    std::string row, why;
+  };
+  const std::vector<Case> cases = {
+      {"a,5,ratio_threshold,nan,40,0.9", "s.csv:3: bbox_w: \"nan\" is not a box side"},
+      {"a,5,ratio_threshold,50,inf,0.9", "s.csv:3: bbox_h: \"inf\" is not a box side"},
+      {"a,5,ratio_threshold,-50,40,0.9", "s.csv:3: bbox_w: \"-50\" is not a box side"},
+      {"a,5,ratio_threshold,50,-1e-3,0.9", "s.csv:3: bbox_h: \"-1e-3\" is not a box side"},
+      {"a,5,ratio_threshold,50,40,nan", "s.csv:3: det_conf: \"nan\" is not a detector conf"},
+      {"a,5,ratio_threshold,50,40,1.5", "s.csv:3: det_conf: \"1.5\" is not a detector conf"},
+      {"a,nan,ratio_threshold,50,40,0.9", "s.csv:3: frame: \"nan\" is not a frame number"},
+      {"a,-3,ratio_threshold,50,40,0.9", "s.csv:3: frame: \"-3\" is not a frame number"},
+      {"a,2.5,ratio_threshold,50,40,0.9", "s.csv:3: frame: \"2.5\" is not a frame number"},
+      {"a,5,ratio_treshold,50,40,0.9",
+       "s.csv:3: capture_type: unknown capture type \"ratio_treshold\" (did you mean "
+       "\"ratio_threshold\"?)"},
+      {"a,5,timeout,50,40,0.9",
+       "s.csv:3: capture_type: unknown capture type \"timeout\" (did you mean "
+       "\"timeout_best_effort\"?)"},
+      {"a,5,abs_x500,50,40,0.9", "s.csv:3: capture_type: unknown capture type \"abs_x500\""},
+      {"a,5,,50,40,0.9", "s.csv:3: capture_type: unknown capture type \"\""},
+  };
+  for (const Case& c : cases) {
+    WriteFileAtomic(
+        path, "video,frame,capture_type,bbox_w,bbox_h,det_conf\nok,1,none,0,0,0\n" + c.row + "\n");
+    try {
+      ReadSummaryCsv(path);
+      ADD_FAILURE() << c.row << ": expected an error";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(c.why), std::string::npos) << c.row << ": " << e.what();
+    }
+    // `doac summarize DIR` reads the same way.
+    EXPECT_THROW(CollectSummaries({dir.string()}), Error) << c.row;
+  }
+  WriteFileAtomic(path,
+                  "video,frame,capture_type,bbox_w,bbox_h,det_conf\na,0,none,0,0,0\n"
+                  "b,9,abs_640x480,700.5,500,1\nc,7,abs_1e3x2.5e2,1000,250,0.5\n");
+  EXPECT_EQ(ReadSummaryCsv(path).size(), 3u);
+  EXPECT_EQ(CaptureTypeError("abs_500x500"), "");
+}
+
 TEST(Summary, QuotedNewlineThatReplayWritesReadsBack) {
   const fs::path dir = fs::path(testing::TempDir()) / ("summary_nl_" + std::to_string(::getpid()));
   fs::remove_all(dir);
