@@ -74,6 +74,7 @@ void RunTrace(const TraceArgs& a) {
   o.max_frames = a.max_frames;
   o.source_name = a.source;
   o.pipeline = PipelineFor(a.perception);
+  o.model_files = {a.perception.detector_path, a.perception.pose_path};
   int64_t total = src->frame_count();
   if (a.max_frames > 0 && (total < 0 || total > a.max_frames)) total = a.max_frames;
   Progress progress(total, !a.quiet);

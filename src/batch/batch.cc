@@ -462,6 +462,7 @@ BatchReport RunBatch(const BatchOptions& opts_in) {
       TraceVideoOptions tvo;
       tvo.every_n = opts.every_n;
       tvo.pipeline = PipelineFor(ro.perception);
+      tvo.model_files = {ro.perception.detector_path, ro.perception.pose_path};
       const TraceVideoStats ts = TraceVideo(OpenVideoSource(t->video), *perceiver, trace, tvo);
       ReplayResult r = ReplayOne(trace, t->name, ro);
       RecordDecodeStats(ts.decode, &r.summary);  // the video's, not the trace's

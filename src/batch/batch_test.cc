@@ -381,6 +381,35 @@ TEST(TraceVideo, EveryNKeepsRealTimestamps) {
                Error);
 }
 
+// Abuse (issue 26): a detector raising inside forward printed TorchScript's
+// traceback (ten lines) without naming the model file.
+TEST(TraceVideo, AModelRaisingInForwardEndsWithOneLineNamingIt) {
+  const fs::path dir = Scratch("raises");
+  const std::string det = (dir / "raises.torchscript").string();
+  WriteRaisingDetector(det, {"zebra"}, "boom from the fixture", 320);
+  const std::string video = WriteClip(dir / "c.avi", 4);
+  for (const std::string mode : {"serial", "split"}) {
+    PerceptionOptions po;
+    po.detector_path = det;
+    po.warmup = 0;
+    po.pipeline = mode;
+    const auto perceiver = MakePerceiver(po);  // loads: its blank-input check passes
+    TraceVideoOptions o;
+    o.pipeline = PipelineFor(po);
+    o.model_files = {po.detector_path, po.pose_path};
+    try {
+      TraceVideo(OpenVideoSource(video), *perceiver, (dir / (mode + ".jsonl")).string(), o);
+      ADD_FAILURE() << mode << ": expected an error";
+    } catch (const Error& e) {
+      const std::string msg = e.what();
+      EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+      EXPECT_EQ(msg.rfind(video + ": frame 1: " + det + ": forward failed: ", 0), 0u) << msg;
+      EXPECT_NE(msg.find("boom from the fixture"), std::string::npos) << msg;
+      EXPECT_EQ(msg.find("Traceback"), std::string::npos) << msg;
+    }
+  }
+}
+
 TEST(TraceVideo, SplitPipelineWritesWhatSerialWrites) {
   const fs::path dir = Scratch("split");
   const std::string det = (dir / "boxes.torchscript").string();

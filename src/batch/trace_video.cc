@@ -9,6 +9,7 @@
 #include "media/prefetch_source.h"
 #include "media/trace.h"
 #include "media/video_source.h"
+#include "perception/model_error.h"
 
 namespace doac {
 
@@ -50,8 +51,10 @@ TraceVideoStats TraceVideo(std::unique_ptr<VideoSource> source, Perceiver& perce
   });
   PerceptionPipeline<Meta>::Item it;
   while (pipe.Pop(&it)) {
-    if (!it.error.empty())
-      throw Error(video + ": frame " + std::to_string(it.meta.index) + ": " + it.error);
+    if (!it.error.empty()) {
+      throw Error(video + ": frame " + std::to_string(it.meta.index) + ": " +
+                  ModelErrorLine(opts.model_files, it.error));
+    }
     writer.Write(it.meta.index, it.meta.t, it.dets);
     ++stats.processed;
     stats.detections += static_cast<int64_t>(it.dets.size());

@@ -87,6 +87,27 @@ def forward(self, x):
   SaveModule(m, path, {{"config.txt", YoloConfigJson(names, imgsz)}});
 }
 
+void WriteRaisingDetector(const std::string& path, const std::vector<std::string>& names,
+                          const std::string& message, int imgsz) {
+  CheckImgsz(imgsz, path);
+  const int nc = static_cast<int>(names.size());
+  if (nc == 0) throw Error(path + ": a fixture detector needs at least one class name");
+  if (message.find_first_of("\"\\\n") != std::string::npos) {
+    throw Error(path + ": the fixture's message must not hold quotes, backslashes or newlines");
+  }
+  torch::jit::Module m("RaisingDetector");
+  m.register_buffer("out", FixedBoxesOutput(path, {}, nc, YoloAnchorCount(imgsz)));
+  // doac's blank input is 114/255 grey everywhere.
+  m.define(R"JIT(
+def forward(self, x):
+    if bool((x - 114.0 / 255.0).abs().max() > 0.002):
+        raise RuntimeError(")JIT" +
+           message + R"JIT(")
+    return self.out.clone()
+)JIT");
+  SaveModule(m, path, {{"config.txt", YoloConfigJson(names, imgsz)}});
+}
+
 void WriteFixedPoseClassifier(const std::string& path, const std::vector<float>& logits,
                               const std::vector<std::string>& class_names,
                               const std::vector<std::string>& extra_classes, int input_size,

@@ -36,6 +36,14 @@ void WriteFixedDetector(const std::string& path, const std::vector<FixtureBox>& 
 void WriteRedBlobDetector(const std::string& path, const std::vector<std::string>& names,
                           int imgsz = 640, float red_threshold = 0.5f);
 
+// A detector in the same format that passes doac's load-time checks (its
+// output for the blank grey input doac warms up with is WriteFixedDetector's
+// with no box) and raises RuntimeError(`message`) inside forward on any
+// other input, i.e. on every real frame: a model failing mid-run.
+// `message` must not hold quotes or backslashes.
+void WriteRaisingDetector(const std::string& path, const std::vector<std::string>& names,
+                          const std::string& message, int imgsz = 640);
+
 // A pose classifier: input float [N,3,S,S], output [N,K] where every row is
 // `logits` (K = logits.size() = class_names.size(): one name per logit, in
 // output order; extra_classes lists which of those names are not poses).

@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "core/error.h"
+#include "perception/model_error.h"
 
 namespace doac {
 
@@ -26,12 +27,18 @@ torch::jit::Module PrepareOrKeep(torch::jit::Module m, const RuntimeOptions& rt,
 torch::Tensor RunForward(torch::jit::Module* m, const torch::Tensor& x, const std::string& what) {
   c10::InferenceMode guard;
   c10::IValue out;
+  // One line naming the model (perception/model_error.h): a `raise` inside
+  // a TorchScript forward is a JITException (not a c10::Error), and both
+  // carry the interpreter's traceback.
   try {
     out = m->forward({x});
   } catch (const c10::Error& e) {
-    std::string msg = e.what_without_backtrace();
-    msg = msg.substr(0, msg.find('\n'));
-    throw Error(what + ": forward failed: " + msg);
+    throw Error(ModelErrorLine(
+        {what}, what + ": forward failed: " + ErrorLine(e.what_without_backtrace())));
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error(ModelErrorLine({what}, what + ": forward failed: " + ErrorLine(e.what())));
   }
   if (out.isTuple()) {
     const auto& el = out.toTupleRef().elements();

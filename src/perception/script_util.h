@@ -20,7 +20,8 @@ torch::jit::Module PrepareOrKeep(torch::jit::Module m, const RuntimeOptions& rt,
 
 // Runs forward(x) in inference mode. A tuple/list output yields its first
 // element (some exports return (y, features)). Throws doac::Error
-// "<what>: forward failed: ..." for a module that fails or returns no tensor.
+// "<what>: forward failed: <the error's line>" (one line, ModelErrorLine) for
+// a module that fails, raises or returns no tensor.
 torch::Tensor RunForward(torch::jit::Module* m, const torch::Tensor& x, const std::string& what);
 
 }  // namespace doac

@@ -34,7 +34,7 @@ PoseModelInfo ReadPoseMeta(const std::string& path, const std::string& embedded)
 
 class TorchScriptPoseBackend : public PoseBackend {
  public:
-  TorchScriptPoseBackend(const std::string& path, const RuntimeOptions& rt) {
+  TorchScriptPoseBackend(const std::string& path, const RuntimeOptions& rt) : path_(path) {
     std::unordered_map<std::string, std::string> extra = {{"doac.json", ""}};
     torch::jit::Module m = LoadScriptModule(path, rt, &extra);
     info_ = ReadPoseMeta(path, extra["doac.json"]);
@@ -56,7 +56,7 @@ class TorchScriptPoseBackend : public PoseBackend {
   }
 
   torch::Tensor Logits(const torch::Tensor& x) override {
-    return RunForward(&module_, x, "pose model");
+    return RunForward(&module_, x, path_);  // errors name the file
   }
   const PoseModelInfo& info() const override { return info_; }
 
@@ -70,6 +70,7 @@ class TorchScriptPoseBackend : public PoseBackend {
     }
   }
 
+  std::string path_;
   torch::jit::Module module_;
   PoseModelInfo info_;
 };

@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "media/video_source.h"
 #include "mission/controller.h"
+#include "perception/model_error.h"
 #include "run/live_source.h"
 #include "run/mission_loop.h"
 #include "run/reid_fields.h"
@@ -259,13 +260,11 @@ FlySummary RunFly(const FlyOptions& opts) {
   sum.error = r.error;
   std::string err = r.error.empty() ? "" : "control loop: " + r.error;
   if (const std::string perr = source.error(); !perr.empty()) {
-    // A model that throws inside its forward: one line naming the file.
-    const std::string first = perr.substr(0, perr.find('\n'));
-    const std::string model =
-        opts.perception.detector_path.empty() ? "" : opts.perception.detector_path + ": ";
+    // A model that throws inside its forward: one line naming the file
+    // (the one path every command running models takes).
     sum.end_reason = "perception_error";
-    sum.error = first;
-    err = "perception: " + model + first;
+    sum.error = ErrorLine(perr);
+    err = "perception: " + ModelErrorLine(opts.perception, perr);
   }
   // The summary is written whatever ended the flight.
   WriteFileAtomic(opts.out_dir + "/fly_summary.json", sum.ToJson().dump(2) + "\n");

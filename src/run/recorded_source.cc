@@ -8,6 +8,7 @@
 #include "media/srt.h"
 #include "media/trace.h"
 #include "media/video_source.h"
+#include "perception/model_error.h"
 #include "perception/pipeline.h"
 #include "vehicle/vehicle.h"
 
@@ -118,7 +119,8 @@ class TraceSource : public FrameSource {
 // mission sees the frames in order, each as it comes out of the pipeline.
 class VideoModelSource : public FrameSource {
  public:
-  VideoModelSource(const std::string& path, const RecordedSourceOptions& opts) : path_(path) {
+  VideoModelSource(const std::string& path, const RecordedSourceOptions& opts)
+      : path_(path), perception_(opts.perception) {
     if (!opts.make_perceiver && opts.perception.detector_path.empty()) {
       throw Error(path + ": replaying a video needs --detector (and --pose for poses)");
     }
@@ -156,7 +158,9 @@ class VideoModelSource : public FrameSource {
       if (pipe_->feeder_error()) std::rethrow_exception(pipe_->feeder_error());
       return false;
     }
-    if (!it.error.empty()) throw Error(it.error);
+    if (!it.error.empty()) {
+      throw Error(ModelErrorLine(perception_, it.error));  // one line naming the model
+    }
     cur_index_ = it.meta.index;
     cur_image_ = it.bgr;
     Observation o;
@@ -189,6 +193,7 @@ class VideoModelSource : public FrameSource {
     double available_s = 0;  // when reading this frame began
   };
   std::string path_;
+  PerceptionOptions perception_;  // names the model files in errors
   std::unique_ptr<PrefetchSource> video_;
   std::unique_ptr<Perceiver> perceiver_;
   std::optional<SrtTrack> srt_;
