@@ -52,6 +52,37 @@ TEST(PerceiverSanitize, NonFiniteDetectorOutputIsDroppedAndReportedOnce) {
       << err;
 }
 
+// Abuse (issue 26): a pose model answering NaN gave a uniform pose nobody
+// saw; now it is "no pose", dropped and reported like any sanitizer fault.
+TEST(PerceiverSanitize, NanPoseLogitsAreNoPoseAndReportedOnce) {
+  const fs::path dir =
+      fs::path(testing::TempDir()) / ("perceiver_nan_pose_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  WriteFixedDetector((dir / "det.pt").string(), {{320, 320, 100, 50, 0, 0.9f}}, {"zebra"}, 640);
+  const float nan = std::nanf("");
+  WriteFixedPoseClassifier(
+      (dir / "pose.pt").string(), {0, 0, 0, nan, 0, 0, 0, 0},
+      {"front", "front-left", "front-right", "left", "right", "back-left", "back-right", "back"},
+      {}, 56);
+  PerceptionOptions o;
+  o.detector_path = (dir / "det.pt").string();
+  o.pose_path = (dir / "pose.pt").string();
+  o.warmup = 0;
+  testing::internal::CaptureStderr();
+  {
+    auto p = MakePerceiver(o);
+    const cv::Mat frame(640, 640, CV_8UC3, cv::Scalar(40, 90, 40));
+    for (int i = 0; i < 2; ++i) {
+      const std::vector<Detection> dets = p->Process(frame);
+      ASSERT_EQ(dets.size(), 1u);              // the detection stays
+      EXPECT_FALSE(dets[0].pose.has_value());  // without a pose
+    }
+  }
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("dropped 2 pose vectors (2 not probabilities)"), std::string::npos) << err;
+}
+
 TEST(PerceiverSanitize, ModelAllocationFailureIsOneLine) {
   const fs::path dir =
       fs::path(testing::TempDir()) / ("perceiver_alloc_" + std::to_string(::getpid()));

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/error.h"
 
@@ -42,6 +43,16 @@ PoseMapping BuildPoseMapping(const std::vector<std::string>& names,
 
 PoseProbs LogitsToPoseProbs(const float* logits, const PoseMapping& mapping) {
   const int k = mapping.num_logits();
+  // A NaN or infinite logit says nothing (the softmax of it was a uniform
+  // pose that looked like an answer): no pose, all NaN, which the sanitizer
+  // drops and reports like any pose vector that is not probabilities.
+  for (int i = 0; i < k; ++i) {
+    if (!std::isfinite(logits[i])) {
+      PoseProbs none;
+      none.fill(std::numeric_limits<float>::quiet_NaN());
+      return none;
+    }
+  }
   float mx = logits[0];
   for (int i = 1; i < k; ++i) mx = std::max(mx, logits[i]);
   PoseProbs p{};

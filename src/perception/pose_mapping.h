@@ -29,7 +29,9 @@ PoseMapping BuildPoseMapping(const std::vector<std::string>& names,
                              const std::string& origin);
 
 // Softmax over `logits` (mapping.num_logits() values), extra classes dropped,
-// renormalised over the 8 canonical poses.
+// renormalised over the 8 canonical poses. Any non-finite logit gives "no
+// pose": every entry NaN (not probabilities, so PerceptionSanitizer drops it
+// and counts it).
 PoseProbs LogitsToPoseProbs(const float* logits, const PoseMapping& mapping);
 
 }  // namespace doac

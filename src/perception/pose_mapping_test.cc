@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/sanitize.h"
 
 namespace doac {
 namespace {
@@ -47,6 +48,30 @@ TEST(PoseMappingTest, ExtraClassesAreDroppedAndPosesRenormalised) {
   for (float v : p) sum += v;
   EXPECT_NEAR(sum, 1.f, 1e-6);
   EXPECT_NEAR(p[static_cast<int>(Pose::kLeft)], std::exp(2.f) / (std::exp(2.f) + 7), 1e-5);
+}
+
+// Abuse (issue 26): NaN logits used to come out as a uniform pose (1/8
+// each), probabilities the sanitizer could not tell from an answer.
+TEST(PoseMappingTest, NonFiniteLogitsAreNoPose) {
+  const PoseMapping m = BuildPoseMapping(kPublished, {}, "m.pt");
+  const float nan = std::nanf(""), inf = INFINITY;
+  for (const float bad : {nan, inf, -inf}) {
+    for (int at : {0, 3, 7}) {
+      float logits[8] = {0, 1, 0, 2, 0, 0, 0, 0};
+      logits[at] = bad;
+      const PoseProbs p = LogitsToPoseProbs(logits, m);
+      EXPECT_FALSE(PerceptionSanitizer::IsProbabilities(p)) << bad << " at " << at;
+      for (float v : p) EXPECT_TRUE(std::isnan(v)) << bad << " at " << at;
+    }
+  }
+  // An extra class's logit counts too (it is in the softmax).
+  std::vector<std::string> names = kPublished;
+  names.push_back("occluded");
+  const PoseMapping extra = BuildPoseMapping(names, {"occluded"}, "m.pt");
+  const float logits[9] = {0, 0, 0, 2, 0, 0, 0, 0, nan};
+  EXPECT_FALSE(PerceptionSanitizer::IsProbabilities(LogitsToPoseProbs(logits, extra)));
+  const float fine[8] = {0, 0, 0, 0, 0, 0, 0, 0};  // a real uniform pose stays one
+  EXPECT_TRUE(PerceptionSanitizer::IsProbabilities(LogitsToPoseProbs(fine, m)));
 }
 
 TEST(PoseMappingTest, RefusesUnknownDuplicateAndMissingNames) {
