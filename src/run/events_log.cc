@@ -1,11 +1,16 @@
 #include "run/events_log.h"
 
+#include <cmath>
 #include <cstdio>
 
 namespace doac {
 namespace {
 
+// A value; nothing (an empty field, as for any value the row does not have)
+// when it is not finite, e.g. a command computed from non-finite telemetry:
+// events.csv never holds "nan" or "inf".
 void Num(std::string* s, double v) {
+  if (!std::isfinite(v)) return;
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.7g", v);
   s->append(buf);

@@ -8,7 +8,9 @@
 //   track_id,lateral,vertical,latency_ms
 //
 // On frames without a target bbox_w and bbox_h are 0 (as the reference
-// writes them) and the other target fields are empty; capture is 1 or 0.
+// writes them) and the other target fields are empty; capture is 1 or 0. A
+// value that is not finite (a NaN box, a yaw computed from non-finite
+// telemetry) is an empty field too: events.csv never holds nan or inf.
 // forward/lateral/vertical/yaw are the command the controller asked for
 // (the paper profile's unitless values, SI units for the others), before the
 // safety layer.
