@@ -94,6 +94,12 @@ class Controller {
     (void)telemetry;
     return std::nullopt;
   }
+  // The earlier frame a later capture of this controller may name instead
+  // of its own (CaptureDecision::frame_idx; the paper's timeout keeps the
+  // best box of the approach so far), or 0 when none. The mission loop
+  // keeps that one frame and its image whatever its age, so the capture has
+  // its image however long the approach lasts.
+  virtual int64_t HeldCaptureFrame() const { return 0; }
   // True once the mission is finished (no further commands needed).
   virtual bool Done() const = 0;
   // The profile's name: "paper" or "orbit" (or a baseline's).

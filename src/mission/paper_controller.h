@@ -26,6 +26,8 @@ class PaperController : public Controller {
   PaperController(const DetectionFilter& filter, const PaperConfig& cfg);
   ControlOutput Step(const FrameInput& frame) override;
   bool Done() const override { return done_; }
+  // The frame of the approach's best box (what timeout_best_effort names).
+  int64_t HeldCaptureFrame() const override { return has_best_ ? best_frame_ : 0; }
   std::string Name() const override { return "paper"; }
 
   // For tests and logs.

@@ -15,7 +15,9 @@
 //                      must not wait for the clock
 //
 // The images of the last `image_history` perceived frames are kept for
-// captures that name an earlier frame.
+// captures that name an earlier frame; the frame a controller holds for a
+// later capture (Controller::HeldCaptureFrame) is kept by the mission loop
+// whatever its age.
 #ifndef DOAC_RUN_LIVE_SOURCE_H_
 #define DOAC_RUN_LIVE_SOURCE_H_
 

@@ -112,8 +112,13 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
 
   MissionResult res;
   const double t0 = source->Now();
-  double last_perception_s = t0;     // grace at start: the first frame is on its way
-  std::deque<FrameInput> history;    // frames the controller saw, newest last
+  double last_perception_s = t0;   // grace at start: the first frame is on its way
+  std::deque<FrameInput> history;  // frames the controller saw, newest last
+  // The one earlier frame a later capture may name (Controller::
+  // HeldCaptureFrame) and its image, kept whatever their age: a live source
+  // holds the images of its last few frames only. Bounded: one frame.
+  std::optional<FrameInput> held_frame;
+  cv::Mat held_image;
   std::optional<FrameInput> newest;  // the newest perceived frame (for ranging)
   // The frame the controller last stepped on: its time and its arrival on
   // the loop clock (the basis of predictions and of decision ages).
@@ -215,6 +220,14 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
         res.last_frame_idx = obs->frame.frame_idx;
         history.push_back(obs->frame);
         if (history.size() > opts.history_frames) history.pop_front();
+        const int64_t keep = ctl->HeldCaptureFrame();
+        if (keep == obs->frame.frame_idx) {
+          held_frame = obs->frame;
+          held_image = obs->image;  // shared, not copied: sources hand out a new Mat per frame
+        } else if (keep == 0 || (held_frame && held_frame->frame_idx != keep)) {
+          held_frame.reset();
+          held_image = cv::Mat();
+        }
         ev.output = &out;
         has_basis = true;
         basis_t = obs->frame.t;
@@ -278,8 +291,9 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
           c.decision = *d;
           c.fired_at = obs->frame.frame_idx;
           const int64_t idx = c.decision.frame_idx > 0 ? c.decision.frame_idx : c.fired_at;
-          const FrameInput* shot = nullptr;
-          for (auto it = history.rbegin(); it != history.rend(); ++it) {
+          const FrameInput* shot =
+              held_frame && held_frame->frame_idx == idx ? &*held_frame : nullptr;
+          for (auto it = history.rbegin(); !shot && it != history.rend(); ++it) {
             if (it->frame_idx == idx) {
               shot = &*it;
               break;
@@ -292,9 +306,13 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
           }
           cv::Mat image;
           if (files.captures && opts.write_images) {
-            image = shot->frame_idx == obs->frame.frame_idx && !obs->image.empty()
-                        ? obs->image
-                        : source->ImageOf(shot->frame_idx);
+            if (shot->frame_idx == obs->frame.frame_idx && !obs->image.empty()) {
+              image = obs->image;
+            } else if (held_frame && shot == &*held_frame && !held_image.empty()) {
+              image = held_image;
+            } else {
+              image = source->ImageOf(shot->frame_idx);
+            }
             if (image.empty() && !obs->image.empty()) {
               opts.log("capture of frame " + std::to_string(shot->frame_idx) +
                        ": the source no longer holds its image; JSON record only");

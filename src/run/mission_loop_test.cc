@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
@@ -156,6 +157,65 @@ TEST(MissionLoop, CaptureRecordIsOfTheNamedFrameWithItsExposureTelemetry) {
   const Json j = Json::parse(ReadFile(c.files.json));
   EXPECT_EQ(j.at("frame").get<int64_t>(), 3);
   EXPECT_NEAR(ReadExif(c.files.frame_jpg).lat_deg, 3, 1e-6);
+  fs::remove_all(dir);
+}
+
+// Abuse (issue 26): live flight keeps the images of its last 90 perceived
+// frames only, so a timeout capture naming an older frame had no image.
+// Like LiveSource, this source hands each frame's image over with it and
+// forgets it two frames later.
+class ForgetfulSource : public ScriptedSource {
+ public:
+  using ScriptedSource::ScriptedSource;
+  bool Next(std::optional<Observation>* obs) override {
+    if (!ScriptedSource::Next(obs)) return false;
+    newest_ = (*obs)->frame.frame_idx;
+    (*obs)->image = cv::Mat(360, 640, CV_8UC3, cv::Scalar(20.0 * newest_, 0, 0));
+    return true;
+  }
+  cv::Mat ImageOf(int64_t idx) override {
+    ScriptedSource::ImageOf(idx);
+    if (idx + 2 < newest_) return cv::Mat();  // gone
+    return cv::Mat(360, 640, CV_8UC3, cv::Scalar(20.0 * idx, 0, 0));
+  }
+
+ private:
+  int64_t newest_ = 0;
+};
+
+// Holds frame `named` for its capture at frame `fire` (the paper's best box).
+class Holding : public Scripted {
+ public:
+  Holding(int fire, int named) : Scripted(fire, named), named_(named) {}
+  ControlOutput Step(const FrameInput& f) override {
+    if (f.frame_idx == named_) holding_ = true;
+    return Scripted::Step(f);
+  }
+  int64_t HeldCaptureFrame() const override { return holding_ ? named_ : 0; }
+
+ private:
+  int named_;
+  bool holding_ = false;
+};
+
+TEST(MissionLoop, ACaptureKeepsItsFramesImageWhateverItsAge) {
+  const std::string dir = Scratch("held");
+  ForgetfulSource src(12);
+  RecordingVehicle v;
+  MissionLoopOptions o = Options(&v, dir, [] { return new Holding(/*fire=*/11, /*named=*/3); });
+  o.history_frames = 2;  // the frame itself is long gone from the loop's history too
+  const MissionResult r = RunMission(&src, o);
+  ASSERT_EQ(r.captures.size(), 1u);
+  const MissionCapture& c = r.captures[0];
+  EXPECT_EQ(c.fired_at, 11);
+  EXPECT_EQ(c.record.frame_idx, 3);
+  ASSERT_TRUE(c.record.telemetry);
+  EXPECT_DOUBLE_EQ(c.record.telemetry->lat_deg, 3);
+  EXPECT_TRUE(src.asked_.empty());  // the loop held the image: no need to ask
+  ASSERT_FALSE(c.files.frame_jpg.empty());
+  const cv::Mat jpg = cv::imread(c.files.frame_jpg);
+  ASSERT_FALSE(jpg.empty());
+  EXPECT_NEAR(cv::mean(jpg)[0], 60, 3);  // frame 3's image (blue 20 * 3)
   fs::remove_all(dir);
 }
 
