@@ -97,12 +97,12 @@ void WriteRaisingDetector(const std::string& path, const std::vector<std::string
   }
   torch::jit::Module m("RaisingDetector");
   m.register_buffer("out", FixedBoxesOutput(path, {}, nc, YoloAnchorCount(imgsz)));
-  // doac's blank input is 114/255 grey everywhere.
+  // doac's blank input is 114/255 grey everywhere. (`assert` raises
+  // AssertionError; define() cannot name RuntimeError.)
   m.define(R"JIT(
 def forward(self, x):
-    if bool((x - 114.0 / 255.0).abs().max() > 0.002):
-        raise RuntimeError(")JIT" +
-           message + R"JIT(")
+    assert bool((x - 114.0 / 255.0).abs().max() <= 0.002), ")JIT" +
+           message + R"JIT("
     return self.out.clone()
 )JIT");
   SaveModule(m, path, {{"config.txt", YoloConfigJson(names, imgsz)}});

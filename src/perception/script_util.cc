@@ -1,6 +1,8 @@
 #include "perception/script_util.h"
 
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "core/error.h"
 #include "perception/model_error.h"
@@ -33,12 +35,14 @@ torch::Tensor RunForward(torch::jit::Module* m, const torch::Tensor& x, const st
   try {
     out = m->forward({x});
   } catch (const c10::Error& e) {
-    throw Error(ModelErrorLine(
-        {what}, what + ": forward failed: " + ErrorLine(e.what_without_backtrace())));
+    throw Error(
+        ModelErrorLine(std::vector<std::string>{what},
+                       what + ": forward failed: " + ErrorLine(e.what_without_backtrace())));
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {
-    throw Error(ModelErrorLine({what}, what + ": forward failed: " + ErrorLine(e.what())));
+    throw Error(ModelErrorLine(std::vector<std::string>{what},
+                               what + ": forward failed: " + ErrorLine(e.what())));
   }
   if (out.isTuple()) {
     const auto& el = out.toTupleRef().elements();
