@@ -123,10 +123,11 @@ std::string WriteClipTraceAndSrt(const fs::path& dir, int frames) {
     w.write(f);
     char block[512];
     std::snprintf(block, sizeof block,
-                  "%d\n00:00:00,%03d --> 00:00:00,%03d\n<font size=\"28\">FrameCnt: %d, "
+                  "%d\n00:00:%02d,%03d --> 00:00:%02d,%03d\n<font size=\"28\">FrameCnt: %d, "
                   "DiffTime: 33ms\n2024-02-01 09:30:%02d.000\n[iso: 100] [latitude: %.6f] "
                   "[longitude: %.6f] [rel_alt: 30.000 abs_alt: 1780.000] </font>\n\n",
-                  i, (i - 1) * 33, i * 33, i, i % 60, 0.6, 37.0);
+                  i, (i - 1) * 33 / 1000, (i - 1) * 33 % 1000, i * 33 / 1000, i * 33 % 1000, i,
+                  i % 60, 0.6, 37.0);  // SRT milliseconds have 3 digits (the seconds carry)
     srt += block;
   }
   w.release();
