@@ -189,7 +189,15 @@ void ParseBody(const std::string& body, SrtEntry* e, std::map<std::string, int64
     }
   };
   double v;
-  if (NumberAfter(body, "FrameCnt", &v)) e->frame_cnt = static_cast<int64_t>(v);
+  // Range-checked before the conversion (found by fuzz/srt_parse_fuzz: a
+  // FrameCnt of 1e30 does not fit an int64).
+  if (NumberAfter(body, "FrameCnt", &v)) {
+    if (std::isfinite(v) && v >= 0 && v <= 1e12) {
+      e->frame_cnt = static_cast<int64_t>(v);
+    } else {
+      ++(*rejected)["FrameCnt outside [0, 1e12]"];
+    }
+  }
   double lat = 0, lon = 0;
   bool has_lat = NumberAfter(body, "latitude", &lat);
   bool has_lon = NumberAfter(body, "longitude", &lon) || NumberAfter(body, "longtitude", &lon);

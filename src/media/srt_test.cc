@@ -164,6 +164,15 @@ TEST(Srt, RefusesTimesOutOfRangeNamingFileAndLine) {
   EXPECT_DOUBLE_EQ(t.entries()[1].start_s, 999 * 3600.0 + 59 * 60 + 59.999);
 }
 
+TEST(Srt, AFrameCountBeyondRangeIsLeftOutNotConverted) {
+  // Found by fuzz/srt_parse_fuzz: FrameCnt 1e30 was converted to int64.
+  const SrtTrack t = SrtTrack::Parse(
+      "1\n00:00:00,000 --> 00:00:00,033\nFrameCnt: 1111111111111111111111111111111\n", "big.SRT");
+  ASSERT_EQ(t.entries().size(), 1u);
+  EXPECT_EQ(t.entries()[0].frame_cnt, -1);
+  EXPECT_NE(t.rejected().find("FrameCnt outside [0, 1e12]"), std::string::npos) << t.rejected();
+}
+
 TEST(Srt, FindsSidecarOrWarns) {
   const fs::path dir = fs::path(DOAC_BINARY_DIR) / "srt_test_sidecar";
   fs::remove_all(dir);

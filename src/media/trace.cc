@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <set>
 
 #include "core/config.h"
@@ -218,10 +219,13 @@ TraceReader::TraceReader(const std::string& path, Log log)
     throw Error(where + ": not a doac trace (no \"doac_trace\" header)");
   }
   try {
-    header_.version = j.at("doac_trace").get<int>();
-    if (header_.version != 1) {
-      throw Error(where + ": unsupported trace version " + std::to_string(header_.version));
+    // Compared as JSON before any narrowing (found by fuzz/trace_read_fuzz:
+    // a version of 1e105 was converted to int).
+    const Json& version = j.at("doac_trace");
+    if (!version.is_number_integer() || version != 1) {
+      throw Error(where + ": unsupported trace version " + version.dump());
     }
+    header_.version = 1;
     header_.source = j.value("source", std::string());
     header_.width = FrameSide(j, "width", where);
     header_.height = FrameSide(j, "height", where);
@@ -301,6 +305,11 @@ bool TraceReader::Next(TraceFrame* f) {
     auto fit = j.find("frame");
     if (fit == j.end() || !fit->is_number_integer()) {
       throw Error(where + ": \"frame\" must be an integer");
+    }
+    if (fit->is_number_unsigned() &&
+        fit->get<uint64_t>() > static_cast<uint64_t>(std::numeric_limits<int64_t>::max())) {
+      throw Error(where + ": \"frame\" " + fit->dump() + " is out of range (at most " +
+                  std::to_string(std::numeric_limits<int64_t>::max()) + ")");
     }
     f->frame = fit->get<int64_t>();
     if (f->frame < 1) throw Error(where + ": frames count from 1");

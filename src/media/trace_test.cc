@@ -327,5 +327,18 @@ TEST(Trace, RefusesFrameSidesThatWrapOrAreOutOfRange) {
   }
 }
 
+TEST(Trace, HugeVersionsAndFrameNumbersAreRefusedNotNarrowed) {
+  // Found by fuzz/trace_read_fuzz (a version of 1e105 converted to int) and
+  // issue 26 (frame 2^64-1 read as -1, "frames count from 1").
+  const std::string p = TmpPath("huge.jsonl");
+  WriteFileAtomic(p, "{\"doac_trace\": 1e105}\n{\"frame\": 1}\n");
+  EXPECT_NE(ErrorOf(p).find("huge.jsonl:1: unsupported trace version 1e+105"), std::string::npos)
+      << ErrorOf(p);
+  WriteFileAtomic(p, "{\"doac_trace\": 1}\n{\"frame\": 18446744073709551615}\n");
+  EXPECT_NE(ErrorOf(p).find("huge.jsonl:2: \"frame\" 18446744073709551615 is out of range"),
+            std::string::npos)
+      << ErrorOf(p);
+}
+
 }  // namespace
 }  // namespace doac
