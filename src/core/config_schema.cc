@@ -575,6 +575,9 @@ Schema Build() {
   key(Num("sim.paper_forward_scale", 20.0, In(0, 1000), kMps,
           "m/s of one unit of the paper's forward (0.10 -> 2 m/s)"));
   key(Int("sim.seed", 1, In(0, 2147483647), "", "world seed of doac fly --vehicle sim"));
+  key(Int("sim.population_seed", 1, In(0, 2147483647), "",
+          "who the animals are (their coats), whatever the episode seed: missions with one "
+          "population seed meet the same individuals"));
   ConfigKey herd = List("sim.herd", ConfigType::kTableList,
                         Json::array({Json{{"species", "zebra"}, {"count", 12}}}), {},
                         "the animals: a list of {species, count}");

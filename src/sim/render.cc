@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <opencv2/imgproc.hpp>
+
+#include "sim/coat.h"
 
 namespace doac::sim {
 namespace {
@@ -37,54 +40,179 @@ void FillHull(cv::Mat& img, const std::vector<cv::Point>& pts, const cv::Scalar&
   cv::fillConvexPoly(img, hull, colour, cv::LINE_AA);
 }
 
+// The trunk is an ellipsoid: semi-axes 0.4 L along the heading, W / 2
+// across, 0.27 H up, centred 0.7 H above the ground (the legs below).
+struct Trunk {
+  Eigen::Vector3d c, fw, sd, up;
+  double a, ry, rz;
+  explicit Trunk(const Animal& an) {
+    fw = Eigen::Vector3d(std::cos(an.heading), std::sin(an.heading), 0);
+    sd = Eigen::Vector3d(-std::sin(an.heading), std::cos(an.heading), 0);  // to its right
+    up = Eigen::Vector3d(0, 0, -1);
+    const double L = an.species.length_m, W = an.species.width_m, H = an.species.height_m;
+    c = Eigen::Vector3d(an.pos.x(), an.pos.y(), -0.7 * H);
+    a = 0.4 * L, ry = 0.5 * W, rz = 0.27 * H;
+  }
+  double length() const { return 2 * a; }
+  double girth() const {  // Ramanujan's ellipse perimeter
+    return M_PI * (3 * (ry + rz) - std::sqrt((3 * ry + rz) * (ry + 3 * rz)));
+  }
+};
+
 // Points on an ellipsoid section (a ring across the body at fraction u of
-// the length) for stripes and the body outline.
-std::vector<Eigen::Vector3d> Ring(const Animal& a, double u, double scale, int n) {
-  const Eigen::Vector3d fw(std::cos(a.heading), std::sin(a.heading), 0);
-  const Eigen::Vector3d sd(-std::sin(a.heading), std::cos(a.heading), 0);
-  const double L = a.species.length_m, W = a.species.width_m, H = a.species.height_m;
-  // The trunk spans the upper 55 % of the height; legs below.
-  const double zc = 0.7 * H, rz = 0.27 * H * scale, ry = 0.5 * W * scale;
+// the length) for the body outline.
+std::vector<Eigen::Vector3d> Ring(const Trunk& t, double u, double scale, int n) {
   const double k = std::sqrt(std::max(0.0, 1 - (2 * u) * (2 * u)));
   std::vector<Eigen::Vector3d> out;
   for (int i = 0; i < n; ++i) {
     const double th = 2 * M_PI * i / n;
-    out.push_back(Eigen::Vector3d(a.pos.x(), a.pos.y(), 0) + u * 0.8 * L * fw +
-                  k * ry * std::cos(th) * sd +
-                  Eigen::Vector3d(0, 0, -(zc + k * rz * std::sin(th))));
+    out.push_back(t.c + 2 * u * t.a * t.fw +
+                  k * scale * (t.ry * std::cos(th) * t.sd + t.rz * std::sin(th) * t.up));
   }
   return out;
 }
 
-void DrawAnimal(cv::Mat& img, const Camera& cam, const DroneState& d, const Animal& a) {
+// The sun, high in the north-east (NED, toward the sun): the trunk is lit
+// by it and the sky, so a flank's brightness depends on the animal's heading.
+const Eigen::Vector3d kSun = Eigen::Vector3d(0.45, 0.35, -0.82).normalized();
+constexpr double kAmbient = 0.6, kDiffuse = 0.5;
+// The shutter: 1/1000 s, the exposure of a wildlife camera in daylight.
+constexpr double kExposureS = 1e-3;
+
+cv::Vec3b Sample(const cv::Mat& tex, double col, double row) {
+  const int w = tex.cols, h = tex.rows;
+  col = std::clamp(col - 0.5, 0.0, w - 1.0);
+  row -= 0.5;
+  const int c0 = static_cast<int>(col), c1 = std::min(c0 + 1, w - 1);
+  const double fr = std::floor(row);
+  const int r0 = ((static_cast<int>(fr) % h) + h) % h, r1 = (r0 + 1) % h;
+  const double fc = col - c0, rr = row - fr;
+  const cv::Vec3b &a = tex.at<cv::Vec3b>(r0, c0), &b = tex.at<cv::Vec3b>(r0, c1),
+                  &c = tex.at<cv::Vec3b>(r1, c0), &d = tex.at<cv::Vec3b>(r1, c1);
+  cv::Vec3b o;
+  for (int i = 0; i < 3; ++i) {
+    o[i] = static_cast<uchar>((1 - rr) * ((1 - fc) * a[i] + fc * b[i]) +
+                              rr * ((1 - fc) * c[i] + fc * d[i]) + 0.5);
+  }
+  return o;
+}
+
+// Draws the coat on the trunk: every pixel of `rect` whose ray meets the
+// ellipsoid gets the texture at that point of the body, lit. The pyramid
+// level matches the texture's size on screen, so distant coats do not alias.
+void DrawCoat(cv::Mat& img, const Camera& cam, const DroneState& d, const Trunk& t,
+              const Coat& coat, const cv::Rect& rect) {
+  Eigen::Vector3d c, fwd, right, down;
+  cam.Pose3(d, &c, &fwd, &right, &down);
+  // Into the ellipsoid's frame, scaled to a unit sphere.
+  auto local = [&](const Eigen::Vector3d& v) {
+    return Eigen::Vector3d(v.dot(t.fw) / t.a, v.dot(t.sd) / t.ry, v.dot(t.up) / t.rz);
+  };
+  const Eigen::Vector3d o = local(c - t.c);
+  const double cc = o.squaredNorm() - 1;
+  if (cc <= 0) return;  // the lens is inside the body
+  const double f = cam.focal_px(), cx = 0.5 * cam.config().width, cy = 0.5 * cam.config().height;
+  // Ray of pixel (x, y) = D0 + x Dx + y Dy (not normalised; t is a scale).
+  const Eigen::Vector3d Dx = local(right), Dy = local(down);
+  const Eigen::Vector3d D0 = local(f * fwd) - cx * Dx - cy * Dy;
+  // Texels per pixel at the trunk's distance.
+  const double z = std::max(0.1, (t.c - c).dot(fwd));
+  const double m_per_px = z / f;
+  const cv::Mat& tex0 = coat.texture();
+  const double ratio = m_per_px * std::max(tex0.cols / t.length(), tex0.rows / t.girth());
+  const int level = std::clamp(static_cast<int>(std::floor(std::log2(std::max(ratio, 1e-9)))), 0,
+                               static_cast<int>(coat.pyramid.size()) - 1);
+  const cv::Mat& tex = coat.pyramid[level];
+  const double kc = tex.cols, kr = tex.rows / (2 * M_PI);
+  for (int y = rect.y; y < rect.y + rect.height; ++y) {
+    cv::Vec3b* row = img.ptr<cv::Vec3b>(y);
+    const Eigen::Vector3d Dy0 = D0 + (y + 0.5) * Dy;
+    for (int x = rect.x; x < rect.x + rect.width; ++x) {
+      const Eigen::Vector3d dir = Dy0 + (x + 0.5) * Dx;
+      const double A = dir.squaredNorm(), B = o.dot(dir);
+      const double disc = B * B - A * cc;
+      if (disc < 0) continue;
+      const double s = (-B - std::sqrt(disc)) / A;
+      if (s <= 0) continue;
+      const Eigen::Vector3d q = o + s * dir;  // on the unit sphere
+      const double u = 0.5 * q.x(), th = std::atan2(q.z(), q.y());
+      const Eigen::Vector3d n =
+          (q.x() / t.a * t.fw + q.y() / t.ry * t.sd + q.z() / t.rz * t.up).normalized();
+      const double light = kAmbient + kDiffuse * std::max(0.0, n.dot(kSun));
+      const cv::Vec3b v = Sample(tex, (u + 0.5) * kc, th * kr);
+      row[x] =
+          cv::Vec3b(cv::saturate_cast<uchar>(v[0] * light), cv::saturate_cast<uchar>(v[1] * light),
+                    cv::saturate_cast<uchar>(v[2] * light));
+    }
+  }
+}
+
+// The frame's blur over an animal's pixels: the lens (a little), and the
+// shutter's motion blur of the animal moving across the image.
+void BlurAnimal(cv::Mat& img, const Camera& cam, const DroneState& d, const Animal& a,
+                cv::Rect rect) {
+  rect = (rect + cv::Size(8, 8) - cv::Point(4, 4)) & cv::Rect(0, 0, img.cols, img.rows);
+  if (rect.width < 3 || rect.height < 3) return;
+  cv::Mat roi = img(rect);
+  cv::GaussianBlur(roi, roi, cv::Size(3, 3), 0.5);
+  Eigen::Vector3d c, fwd, right, down;
+  cam.Pose3(d, &c, &fwd, &right, &down);
+  const Eigen::Vector3d p(a.pos.x(), a.pos.y(), -0.7 * a.species.height_m);
+  const double z = (p - c).dot(fwd);
+  if (z < 0.1) return;
+  const Eigen::Vector3d va(a.speed * std::cos(a.heading), a.speed * std::sin(a.heading), 0);
+  const Eigen::Vector3d rel = va - (d.vel + d.gust);
+  const double k = cam.focal_px() / z * kExposureS;
+  const double bx = rel.dot(right) * k, by = rel.dot(down) * k;
+  const double len = std::hypot(bx, by);
+  if (!(len >= 1.0)) return;
+  const int n = std::min(31, static_cast<int>(std::ceil(len)) | 1);
+  cv::Mat kernel = cv::Mat::zeros(n, n, CV_32F);
+  const cv::Point2d mid(n / 2, n / 2), dir(bx / len, by / len);
+  cv::line(kernel, mid - dir * (0.5 * std::min(len, 31.0)), mid + dir * (0.5 * std::min(len, 31.0)),
+           cv::Scalar(1), 1, cv::LINE_AA);
+  const double sum = cv::sum(kernel)[0];
+  if (sum <= 0) return;
+  kernel /= sum;
+  cv::filter2D(roi, roi, -1, kernel, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
+}
+
+// Draws one animal; its pixels' bounding box in *drawn (empty: nothing).
+void DrawAnimal(cv::Mat& img, const Camera& cam, const DroneState& d, const Animal& a,
+                cv::Rect* drawn) {
+  *drawn = cv::Rect();
   const Eigen::Vector3d fw(std::cos(a.heading), std::sin(a.heading), 0);
   const Eigen::Vector3d base(a.pos.x(), a.pos.y(), 0);
   const double L = a.species.length_m, H = a.species.height_m;
   const bool giraffe = a.species.name == "giraffe";
-  const cv::Scalar body = giraffe ? cv::Scalar(60, 150, 215) : cv::Scalar(235, 235, 235);
+  const Trunk trunk(a);
+  const std::shared_ptr<const Coat> coat =
+      CachedCoat(a.species.name, a.coat, trunk.length(), trunk.girth());
+  const cv::Scalar mean = cv::mean(coat->pyramid.back());
+  const cv::Scalar body = mean * kAmbient * 1.2;
   const cv::Scalar mark = giraffe ? cv::Scalar(20, 60, 120) : cv::Scalar(25, 25, 25);
-  std::vector<cv::Point> pts;
+  const cv::Rect frame(0, 0, img.cols, img.rows);
+  std::vector<cv::Point> pts, seen;
   // Legs.
   for (double u : {-0.3, 0.3}) {
     if (ProjectAll(cam, d, {base + u * L * fw, base + u * L * fw + Eigen::Vector3d(0, 0, -0.6 * H)},
                    &pts)) {
       cv::line(img, pts[0], pts[1], mark, std::max(1, static_cast<int>(img.cols / 800)),
                cv::LINE_AA);
+      seen.insert(seen.end(), pts.begin(), pts.end());
     }
   }
-  // Trunk: hull of rings.
+  // Trunk: hull of rings, then the coat on it.
   std::vector<cv::Point> all;
   for (double u = -0.5; u <= 0.5001; u += 0.1) {
-    if (ProjectAll(cam, d, Ring(a, u, 1.0, 16), &pts))
+    if (ProjectAll(cam, d, Ring(trunk, u, 1.0, 16), &pts))
       all.insert(all.end(), pts.begin(), pts.end());
   }
   FillHull(img, all, body);
-  // Stripes (or patches): rings across the body.
-  for (double u = -0.4; u <= 0.41; u += giraffe ? 0.2 : 0.1) {
-    if (ProjectAll(cam, d, Ring(a, u, 1.02, 24), &pts)) {
-      cv::polylines(img, pts, true, mark, std::max(1, static_cast<int>(img.cols / 600)),
-                    cv::LINE_AA);
-    }
+  if (all.size() >= 3) {
+    const cv::Rect hull = cv::boundingRect(all) & frame;
+    if (hull.area() > 0) DrawCoat(img, cam, d, trunk, *coat, hull);
+    seen.insert(seen.end(), all.begin(), all.end());
   }
   // Neck and head toward the heading: the flank is unambiguous.
   const Eigen::Vector3d shoulder = base + 0.4 * L * fw + Eigen::Vector3d(0, 0, -0.8 * H);
@@ -104,7 +232,12 @@ void DrawAnimal(cv::Mat& img, const Camera& cam, const DroneState& d, const Anim
     cv::line(img, pts[0], pts[1], body, r, cv::LINE_AA);
     cv::circle(img, pts[1], r, body, cv::FILLED, cv::LINE_AA);
     cv::circle(img, pts[1], std::max(1, r / 3), mark, cv::FILLED, cv::LINE_AA);
+    for (const cv::Point& p : pts) {
+      seen.push_back(p - cv::Point(r, r));
+      seen.push_back(p + cv::Point(r, r));
+    }
   }
+  if (!seen.empty()) *drawn = cv::boundingRect(seen) & frame;
 }
 
 }  // namespace
@@ -159,7 +292,9 @@ cv::Mat RenderView(const Camera& cam, const DroneState& d, const std::vector<Ani
             [](const Item& a, const Item& b) { return a.dist > b.dist; });
   for (const Item& it : items) {
     if (it.kind == 0) {
-      DrawAnimal(img, cam, d, animals[it.idx]);
+      cv::Rect drawn;
+      DrawAnimal(img, cam, d, animals[it.idx], &drawn);
+      if (drawn.area() > 0) BlurAnimal(img, cam, d, animals[it.idx], drawn);
       continue;
     }
     const Bush& b = bushes[it.idx];

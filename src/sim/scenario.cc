@@ -120,6 +120,9 @@ WorldConfig WorldConfigFromConfig(const Json& config) {
   w.herd_distance_m = GetNumber(s, "herd_distance_m", 0.0, "sim");
   w.bushes = GetInt(s, "bushes", 0, "sim");
   w.bush_spread_m = GetNumber(s, "bush_spread_m", w.bush_spread_m, "sim");
+  const int pop = GetInt(s, "population_seed", 1, "sim");
+  if (pop < 0) throw Error("sim.population_seed: must be >= 0");
+  w.population_seed = static_cast<uint64_t>(pop);
   if (w.bushes < 0 || w.bushes > 10000) throw Error("sim.bushes: must be in [0, 10000]");
   Json herd = s.contains("herd") ? s["herd"] : Herd("zebra", 12);
   if (!herd.is_array()) throw Error("sim.herd: expected a list of {species, count}");

@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "core/geo.h"
+#include "sim/coat.h"
 
 namespace doac::sim {
 namespace {
@@ -104,6 +105,7 @@ World::World(const WorldConfig& cfg, uint64_t seed) : cfg_(cfg), rng_(seed) {
     Animal a;
     a.id = id++;
     a.species = sp;
+    a.coat = CoatKey(cfg.population_seed, a.id);
     const double r = cfg.herd_spread_m * std::sqrt(Uniform(rng_, 0, 1));
     const double th = Uniform(rng_, -M_PI, M_PI);
     a.pos = centre + Eigen::Vector2d(r * std::cos(th), r * std::sin(th));

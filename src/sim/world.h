@@ -61,6 +61,9 @@ struct Animal {
   Behaviour behaviour = Behaviour::kGraze;
   double behaviour_until = 0;  // sim time when the behaviour is re-drawn
   int flight_responses = 0;
+  // Its coat (sim/coat.h CoatKey of the population seed and its index):
+  // appearance only, drawn from no generator the world steps with.
+  uint64_t coat = 0;
 };
 
 // A bush: a vertical cylinder standing on the ground.
@@ -111,6 +114,9 @@ struct WorldConfig {
   double herd_distance_m = 0.0;  // herd centre from home (north)
   int bushes = 0;
   double bush_spread_m = 25.0;
+  // Who the animals are (their coats), whatever the episode seed: missions
+  // with one population seed meet the same individuals (sim.population_seed).
+  uint64_t population_seed = 1;
 };
 
 struct DroneState {
