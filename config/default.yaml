@@ -311,6 +311,7 @@ sim:
   paper_yaw_scale: 2.0            # rad/s of one unit of the paper's yaw (0.15 -> 0.3 rad/s); rad/s in [0, 100]
   paper_forward_scale: 20.0       # m/s of one unit of the paper's forward (0.10 -> 2 m/s); m/s in [0, 1000]
   seed: 1                         # world seed of doac fly --vehicle sim; in [0, 2147483647]
+  population_seed: 1              # who the animals are (their coats), whatever the episode seed: missions with one population seed meet the same individuals; in [0, 2147483647]
   herd: [{species: zebra, count: 12}]  # the animals: a list of {species, count}
   herd_spread_m: 15.0             # animals within this radius of the centre; m in [0, 10000]
   herd_distance_m: 0.0            # herd centre north of home; m in [-100000, 100000]
