@@ -149,6 +149,8 @@ pkg_check_modules(XLSXWRITER REQUIRED IMPORTED_TARGET xlsxwriter)
 doac_library(doac_export src/export doac_media doac_core PkgConfig::XLSXWRITER)
 # Telling individuals apart by their coats: `doac identify` (docs/identify.md).
 doac_library(doac_identify src/identify doac_export doac_media doac_core ${OpenCV_LIBS})
+# The simulator's re-ID metric (eval/reid_sim.h) identifies with it.
+target_link_libraries(doac_eval PUBLIC doac_identify)
 foreach(t doac_eval_test doac_run_test)  # exports of sim, replay and fly runs
   if(TARGET ${t})
     target_link_libraries(${t} PRIVATE doac_export)

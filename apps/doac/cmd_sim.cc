@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,7 @@
 #include "core/error.h"
 #include "eval/arsdk_mission.h"
 #include "eval/montecarlo.h"
+#include "eval/reid_sim.h"
 #include "eval/report.h"
 #include "eval/sim_mission.h"
 #include "eval/sitl.h"
@@ -45,9 +47,11 @@ struct SimArgs {
   double duration = -1;
   std::string link = "inproc";
   bool no_outputs = false;
-  std::string ui;    // --ui [HOST:]PORT: watch the mission live
-  std::string gcs;   // --gcs udp://HOST:PORT: STATUSTEXT etc. to a ground station
-  double speed = 0;  // --speed: times real time (default 1 with --ui)
+  std::string ui;                  // --ui [HOST:]PORT: watch the mission live
+  std::string gcs;                 // --gcs udp://HOST:PORT: STATUSTEXT etc. to a ground station
+  double speed = 0;                // --speed: times real time (default 1 with --ui)
+  bool reid = false;               // --reid: identify the captures against another mission's
+  int64_t reid_gallery_seed = -1;  // its seed (default: --seed + 1000)
 };
 
 std::atomic<bool> g_stop{false};
@@ -113,6 +117,7 @@ void Run(const SimArgs& a) {
   if (watched && (a.compare || a.episodes != 1 || a.no_outputs)) {
     throw Error("--ui/--gcs/--speed: watch one mission (no --compare, --episodes or --no-outputs)");
   }
+  if (watched && a.reid) throw Error("--reid: not while watching a mission (--ui/--gcs/--speed)");
   if (watched) {
     std::signal(SIGINT, OnStop);
     std::signal(SIGTERM, OnStop);
@@ -131,6 +136,37 @@ void Run(const SimArgs& a) {
     std::printf("%s", CompareTable(in.rows).c_str());
     std::printf("report: %s/report.md\n", a.out.c_str());
     return;
+  }
+
+  if (a.reid && a.no_outputs) {
+    throw Error("--reid: identifies the written captures (drop --no-outputs)");
+  }
+  // --reid: the gallery, one orbit mission over the same population (the
+  // configuration's sim.population_seed) on another episode seed.
+  std::unique_ptr<ReidGallery> gallery;
+  uint64_t gallery_seed = 0;
+  std::string reid_csv = ReidCsvHeader(), reid_summary;
+  std::vector<ReidQuery> reid_pooled;
+  if (a.reid) {
+    gallery_seed =
+        a.reid_gallery_seed >= 0 ? static_cast<uint64_t>(a.reid_gallery_seed) : a.seed + 1000;
+    const std::string dir = a.out + "/reid-gallery";
+    // One animal at a time (the survey off): a gallery wants both flanks of
+    // each individual it holds.
+    Json gcfg = cfg;
+    gcfg["mission"]["herd"]["enabled"] = false;
+    const std::vector<ReidCapture> photos =
+        GalleryCaptures(fly({gcfg, "orbit", gallery_seed, dir}));
+    std::set<int> ids;
+    for (const ReidCapture& c : photos) ids.insert(c.animal_id);
+    gallery = std::make_unique<ReidGallery>(photos, IdentifyConfig{});
+    reid_summary =
+        "Gallery: the usable captures of one orbit mission (one animal at a time), seed " +
+        std::to_string(gallery_seed) + " (" + dir + "): " + std::to_string(photos.size()) +
+        " photos of " + std::to_string(ids.size()) +
+        " individuals. Queries: every capture of an animal in each policy's flight, "
+        "seed " +
+        std::to_string(a.seed) + ".\n\n";
   }
 
   std::vector<SimAggregate> rows;
@@ -153,7 +189,20 @@ void Run(const SimArgs& a) {
       // The first seed again, now drawing: identical physics, plus files.
       const std::string dir = a.compare ? a.out + "/" + p : a.out;
       shown.push_back(FlyShown(a, {cfg, p, a.seed, dir}, fly));
+      if (gallery) {
+        const ReidMetrics m = gallery->Evaluate(QueryCaptures(shown.back()));
+        rows.back().reid = SummarizeReid({m});
+        reid_csv += ReidCsvRows(p, m.rows);
+        reid_pooled.insert(reid_pooled.end(), m.rows.begin(), m.rows.end());
+      }
     }
+  }
+  if (gallery) {
+    WriteFileAtomic(a.out + "/reid.csv", reid_csv);
+    WriteFileAtomic(a.out + "/reid.md", "# doac sim --reid\n\n" + reid_summary +
+                                            CompareMarkdown(rows) +
+                                            "\n## By flank offset and box size (all policies)\n\n" +
+                                            ReidBinsMarkdown(reid_pooled));
   }
   if (!a.no_outputs) {
     SimReportInput in;
@@ -183,6 +232,7 @@ void Run(const SimArgs& a) {
     std::printf("%s: %.0f s simulated in %.2f s wall (%.0fx real time per core)\n",
                 r.policy.c_str(), r.sim_seconds, r.wall_seconds, r.speedup());
   }
+  if (gallery) std::printf("re-ID: %s/reid.md, %s/reid.csv\n", a.out.c_str(), a.out.c_str());
   if (!a.no_outputs) std::printf("report: %s/report.md\n", a.out.c_str());
 }
 
@@ -221,6 +271,14 @@ void Setup(CLI::App& app) {
   sub->add_option("--speed", a->speed,
                   "fly at this many times real time (default 1 with --ui; otherwise as fast as "
                   "possible)");
+  sub->add_flag("--reid", a->reid,
+                "measure re-identification: a gallery from an orbit mission (one animal at a "
+                "time) over the same population (seed --seed + 1000, written to "
+                "OUT/reid-gallery), each policy's captures identified against it; reid_* "
+                "columns, reid.md and reid.csv");
+  sub->add_option("--reid-gallery-seed", a->reid_gallery_seed,
+                  "episode seed of the --reid gallery mission (default --seed + 1000)")
+      ->check(Within(0, 1.8e19));
   sub->callback([a] { Run(*a); });
 }
 

@@ -75,6 +75,32 @@ const std::vector<Column>& Columns() {
   return cols;
 }
 
+// The re-ID columns, shown when some row measured re-ID.
+std::vector<Column> ColumnsFor(const std::vector<SimAggregate>& rows) {
+  std::vector<Column> cols = Columns();
+  bool reid = false;
+  for (const SimAggregate& r : rows) reid = reid || r.reid.measured;
+  if (!reid) return cols;
+  cols.push_back({"reid_rank1 all/usable", [](const SimAggregate& a) {
+                    if (!a.reid.measured) return std::string("-");
+                    return Num(a.reid.rank1, 3) + "/" + Num(a.reid.usable_rank1, 3);
+                  }});
+  cols.push_back({"reid_identified all/usable", [](const SimAggregate& a) {
+                    if (!a.reid.measured) return std::string("-");
+                    return Num(a.reid.identified_share, 3) + "/" +
+                           Num(a.reid.usable_identified_share, 3);
+                  }});
+  cols.push_back({"reid_ids/flight", [](const SimAggregate& a) {
+                    return a.reid.measured ? Num(a.reid.identified_per_flight, 2)
+                                           : std::string("-");
+                  }});
+  cols.push_back({"reid_wrong", [](const SimAggregate& a) {
+                    return a.reid.measured ? std::to_string(a.reid.wrong_verified)
+                                           : std::string("-");
+                  }});
+  return cols;
+}
+
 }  // namespace
 
 SimAggregate Aggregate(const std::vector<SimEpisodeMetrics>& eps) {
@@ -205,11 +231,27 @@ Json AggregateJson(const SimAggregate& a) {
   j["positions"] = a.positions;
   j["position_error_median_m"] = opt(a.position_error_median_m);
   j["position_error_p90_m"] = opt(a.position_error_p90_m);
+  if (a.reid.measured) {
+    const SimReid& r = a.reid;
+    j["reid"] = {{"flights", r.flights},
+                 {"gallery_photos", r.gallery_photos},
+                 {"gallery_individuals", r.gallery_individuals},
+                 {"queries", r.queries},
+                 {"queries_in_gallery", r.in_gallery},
+                 {"usable_queries", r.usable},
+                 {"usable_queries_in_gallery", r.usable_in_gallery},
+                 {"rank1_accuracy", opt(r.rank1)},
+                 {"usable_rank1_accuracy", opt(r.usable_rank1)},
+                 {"identified_share", opt(r.identified_share)},
+                 {"usable_identified_share", opt(r.usable_identified_share)},
+                 {"identified_individuals_per_flight", r.identified_per_flight},
+                 {"wrong_verified", r.wrong_verified}};
+  }
   return j;
 }
 
 std::string CompareTable(const std::vector<SimAggregate>& rows) {
-  const auto& cols = Columns();
+  const auto cols = ColumnsFor(rows);
   std::vector<size_t> width(cols.size());
   for (size_t c = 0; c < cols.size(); ++c) {
     width[c] = std::string(cols[c].name).size();
@@ -229,7 +271,7 @@ std::string CompareTable(const std::vector<SimAggregate>& rows) {
 }
 
 std::string CompareMarkdown(const std::vector<SimAggregate>& rows) {
-  const auto& cols = Columns();
+  const auto cols = ColumnsFor(rows);
   std::string s = "|";
   for (const auto& c : cols) s += std::string(" ") + c.name + " |";
   s += "\n|";

@@ -14,6 +14,22 @@
 
 namespace doac {
 
+// Re-identification end to end (doac sim --reid, eval/reid_sim.h): the
+// captures of the policy's flights identified against a gallery from
+// another mission over the same population. Rates are -1 when undefined.
+struct SimReid {
+  bool measured = false;
+  int flights = 0;
+  int gallery_photos = 0, gallery_individuals = 0;
+  int queries = 0, in_gallery = 0;  // captures of an animal; of those, findable
+  int usable = 0, usable_in_gallery = 0;
+  double rank1 = -1, usable_rank1 = -1;  // closed set, over the findable ones
+  // Right individual at rank 1 and verified (above the matcher's threshold).
+  double identified_share = -1, usable_identified_share = -1;
+  double identified_per_flight = 0;  // distinct individuals identified, per flight
+  int wrong_verified = 0;            // verified rank-1 matches to the wrong individual
+};
+
 struct SimAggregate {
   std::string policy;
   int episodes = 0;
@@ -48,6 +64,7 @@ struct SimAggregate {
   int episodes_half_herd = 0, episodes_whole_herd = 0;
   double flight_responses_per_flight = 0;
   int backoffs = 0;
+  SimReid reid;
   double speedup() const { return cpu_seconds > 0 ? sim_seconds / cpu_seconds : 0; }
 };
 
@@ -67,7 +84,7 @@ std::vector<SimEpisodeMetrics> RunMonteCarlo(const Json& config, const std::stri
 // flight_responses, standoff_violations, geofence_violations, sim_seconds,
 // wall_seconds, both_flanks_usable_per_min, usable_left, usable_right,
 // both_flanks_usable, position_error_median_m, position_error_p90_m (null
-// where undefined), plus a few extras.
+// where undefined), plus a few extras; "reid" (an object) when measured.
 Json AggregateJson(const SimAggregate& a);
 
 // A fixed-width text table, one row per policy (what --compare prints).

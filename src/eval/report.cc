@@ -29,7 +29,11 @@ const char* kGlossary =
     "safety.geofence_radius_m (ground truth); both_flanks/min: individuals with a usable capture "
     "of both flanks per flight minute; left/right: individuals with a usable left / right flank; "
     "pos_err_m p50/p90: distance from each capture's animal position (ray through the box's "
-    "bottom centre to the ground) to where the animal stood, median / 90th percentile.\n";
+    "bottom centre to the ground) to where the animal stood, median / 90th percentile; "
+    "reid_* (with --reid): the flight's captures identified against a gallery from another "
+    "mission over the same population (reid.md), rank-1 accuracy of the captures whose "
+    "individual is in the gallery, all / usable, the share identified (right individual at "
+    "rank 1, verified), individuals identified per flight, and verified wrong matches.\n";
 
 }  // namespace
 

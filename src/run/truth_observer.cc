@@ -145,6 +145,7 @@ void GroundTruthObserver::OnCapture(const MissionCapture& mc) {
         LatLonDistanceM(lat, lon, mc.record.animal->lat_deg, mc.record.animal->lon_deg);
     tally_.position_errors_m.push_back(c.position_error_m);
   }
+  c.image = mc.files.frame_jpg;
   ++tally_.captures;
   if (c.usable) {
     ++tally_.usable_captures;

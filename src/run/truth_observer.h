@@ -44,6 +44,8 @@ struct SimCapture {
   // Distance (m) from the record's animal position to the truth; -1 when
   // the record has none or no animal was under the box.
   double position_error_m = -1;
+  // The written full frame (captures/*.jpg; "" when nothing was written).
+  std::string image;
 };
 
 // Judges a capture against the ground truth of the exposure its box came

@@ -59,10 +59,10 @@ struct StripeFlank {
   std::vector<Defect> defects;
   double tilt = 0;
   StripeFlank(std::mt19937_64& r, double len, double girth)
-      : warp(r, 6, 0.35, 1.4, 3.0), width(r, 4, 0.18, 0.6, 0.55) {
-    inv_lambda = 1.0 / U(r, 0.16, 0.23);
+      : warp(r, 8, 0.25, 1.2, 3.5), width(r, 5, 0.12, 0.5, 0.6) {
+    inv_lambda = 1.0 / U(r, 0.11, 0.16);
     tilt = U(r, -0.35, 0.35);
-    const int n = static_cast<int>(U(r, 3, 7));
+    const int n = static_cast<int>(U(r, 6, 12));
     for (int i = 0; i < n; ++i) {
       defects.push_back(
           {U(r, -0.4, 0.4) * len, U(r, -0.13, 0.13) * girth, U(r, 0, 1) < 0.5 ? -1.0 : 1.0});

@@ -1,0 +1,221 @@
+#include "eval/reid_sim.h"
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include "core/error.h"
+
+namespace doac {
+namespace {
+
+std::string Fixed(double v, int digits) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+ReidCapture FromCapture(const SimCapture& c, FlankGroup flank) {
+  ReidCapture r;
+  r.animal_id = c.animal_id;
+  r.usable = c.usable;
+  r.flank_off_deg = std::abs(std::abs(c.rel_azimuth_deg) - 90.0);
+  r.box_px = c.true_box.min_side();
+  r.photo.name = c.image;
+  r.photo.individual = "animal-" + std::to_string(c.animal_id);
+  r.photo.flank = flank;
+  r.photo.image_path = c.image;
+  const Box& b = c.box;
+  r.photo.box = cv::Rect(static_cast<int>(std::floor(b.x1)), static_cast<int>(std::floor(b.y1)),
+                         static_cast<int>(std::ceil(b.x2) - std::floor(b.x1)),
+                         static_cast<int>(std::ceil(b.y2) - std::floor(b.y1)));
+  return r;
+}
+
+}  // namespace
+
+std::vector<ReidCapture> GalleryCaptures(const SimEpisodeResult& r) {
+  std::vector<ReidCapture> out;
+  for (const SimCapture& c : r.captures) {
+    if (c.animal_id < 0 || c.image.empty() || !c.usable) continue;
+    out.push_back(FromCapture(c, FlankGroupOf(c.true_pose)));
+  }
+  return out;
+}
+
+std::vector<ReidCapture> QueryCaptures(const SimEpisodeResult& r) {
+  std::vector<ReidCapture> out;
+  for (const SimCapture& c : r.captures) {
+    if (c.animal_id < 0 || c.image.empty()) continue;
+    out.push_back(FromCapture(c, FlankGroupOf(c.reported_pose)));
+  }
+  return out;
+}
+
+ReidGallery::ReidGallery(std::vector<ReidCapture> photos, const IdentifyConfig& cfg)
+    : photos_(std::move(photos)), cfg_(cfg), gallery_(std::make_unique<Gallery>(cfg.gallery)) {
+  for (const ReidCapture& p : photos_) {
+    gallery_->Add(
+        {p.photo.individual, p.photo.name, p.photo.flank, PhotoFeatures(p.photo, cfg_.features)});
+  }
+  gallery_->Build();
+}
+
+ReidMetrics ReidGallery::Evaluate(const std::vector<ReidCapture>& queries) const {
+  ReidMetrics m;
+  m.gallery_photos = photos();
+  m.gallery_individuals = gallery_->individuals();
+  std::set<std::pair<std::string, FlankGroup>> held;
+  for (const ReidCapture& p : photos_) held.insert({p.photo.individual, p.photo.flank});
+  std::set<int> found;
+  for (const ReidCapture& q : queries) {
+    ReidQuery row;
+    row.capture = q;
+    for (FlankGroup g : ComparableGroups(q.photo.flank)) {
+      row.in_gallery = row.in_gallery || held.count({q.photo.individual, g});
+    }
+    if (photos() > 0) {
+      const Features f = PhotoFeatures(q.photo, cfg_.features);
+      const std::vector<Match> ms = Identify(*gallery_, f, q.photo.flank, cfg_.matcher, 1);
+      if (!ms.empty()) {
+        row.rank1 = ms.front().individual;
+        row.verified = ms.front().verified;
+        row.score = ms.front().score;
+        row.inliers = ms.front().inliers;
+      }
+    }
+    row.correct = !row.rank1.empty() && row.rank1 == q.photo.individual;
+    ++m.queries;
+    if (q.usable) ++m.usable;
+    if (row.in_gallery) {
+      ++m.in_gallery;
+      if (q.usable) ++m.usable_in_gallery;
+      if (row.correct) {
+        ++m.correct;
+        if (q.usable) ++m.usable_correct;
+      }
+    }
+    if (row.identified()) {
+      ++m.identified;
+      if (q.usable) ++m.usable_identified;
+      found.insert(q.animal_id);
+    } else if (row.verified) {
+      ++m.wrong_verified;
+    }
+    m.rows.push_back(std::move(row));
+  }
+  m.individuals_identified = static_cast<int>(found.size());
+  return m;
+}
+
+SimReid SummarizeReid(const std::vector<ReidMetrics>& flights) {
+  SimReid r;
+  r.measured = !flights.empty();
+  r.flights = static_cast<int>(flights.size());
+  int correct = 0, usable_correct = 0, identified = 0, usable_identified = 0, individuals = 0;
+  for (const ReidMetrics& m : flights) {
+    r.gallery_photos = m.gallery_photos, r.gallery_individuals = m.gallery_individuals;
+    r.queries += m.queries, r.in_gallery += m.in_gallery;
+    r.usable += m.usable, r.usable_in_gallery += m.usable_in_gallery;
+    correct += m.correct, usable_correct += m.usable_correct;
+    r.wrong_verified += m.wrong_verified;
+    individuals += m.individuals_identified;
+    for (const ReidQuery& q : m.rows) {
+      if (!q.in_gallery || !q.identified()) continue;
+      ++identified;
+      usable_identified += q.capture.usable;
+    }
+  }
+  auto share = [](int k, int n) { return n ? static_cast<double>(k) / n : -1.0; };
+  r.rank1 = share(correct, r.in_gallery);
+  r.usable_rank1 = share(usable_correct, r.usable_in_gallery);
+  r.identified_share = share(identified, r.in_gallery);
+  r.usable_identified_share = share(usable_identified, r.usable_in_gallery);
+  r.identified_per_flight = r.flights ? static_cast<double>(individuals) / r.flights : 0;
+  return r;
+}
+
+std::string ReidBinsMarkdown(const std::vector<ReidQuery>& rows) {
+  constexpr double kAngleBin = 7.5, kBoxBin = 100;
+  constexpr int kAngleBins = 12, kBoxBins = 10;  // 0..90 degrees; 0..1000+ px
+  struct Cell {
+    int n = 0, identified = 0, correct = 0;
+  };
+  std::vector<std::vector<Cell>> grid(kAngleBins, std::vector<Cell>(kBoxBins));
+  std::vector<Cell> by_angle(kAngleBins), by_box(kBoxBins);
+  for (const ReidQuery& q : rows) {
+    if (!q.in_gallery) continue;
+    const int a = std::min(kAngleBins - 1, static_cast<int>(q.capture.flank_off_deg / kAngleBin));
+    const int b = std::min(kBoxBins - 1, static_cast<int>(q.capture.box_px / kBoxBin));
+    for (Cell* c : {&grid[a][b], &by_angle[a], &by_box[b]}) {
+      ++c->n;
+      c->identified += q.identified();
+      c->correct += q.correct;
+    }
+  }
+  auto share = [](const Cell& c) {
+    return c.n ? Fixed(static_cast<double>(c.identified) / c.n, 2) + " (" + std::to_string(c.n) +
+                     ")"
+               : std::string("-");
+  };
+  auto angle_name = [&](int a) {
+    return a == kAngleBins - 1 ? ">= " + Fixed(a * kAngleBin, 1)
+                               : Fixed(a * kAngleBin, 1) + "-" + Fixed((a + 1) * kAngleBin, 1);
+  };
+  auto box_name = [&](int b) {
+    return b == kBoxBins - 1 ? ">= " + std::to_string(static_cast<int>(b * kBoxBin))
+                             : std::to_string(static_cast<int>(b * kBoxBin)) + "-" +
+                                   std::to_string(static_cast<int>((b + 1) * kBoxBin));
+  };
+  std::string s =
+      "Share of queries identified (right individual at rank 1, verified), with the number "
+      "of queries in brackets; queries whose individual and flank are in the gallery only.\n\n"
+      "| flank offset (deg) | identified | rank-1 |\n|---|---|---|\n";
+  for (int a = 0; a < kAngleBins; ++a) {
+    if (!by_angle[a].n) continue;
+    s += "| " + angle_name(a) + " | " + share(by_angle[a]) + " | " +
+         Fixed(static_cast<double>(by_angle[a].correct) / by_angle[a].n, 2) + " |\n";
+  }
+  s += "\n| box, smaller side (px) | identified | rank-1 |\n|---|---|---|\n";
+  for (int b = 0; b < kBoxBins; ++b) {
+    if (!by_box[b].n) continue;
+    s += "| " + box_name(b) + " | " + share(by_box[b]) + " | " +
+         Fixed(static_cast<double>(by_box[b].correct) / by_box[b].n, 2) + " |\n";
+  }
+  s += "\n| flank offset \\ box (px) |";
+  std::vector<int> used;
+  for (int b = 0; b < kBoxBins; ++b) {
+    if (by_box[b].n) used.push_back(b), s += " " + box_name(b) + " |";
+  }
+  s += "\n|---|";
+  for (size_t i = 0; i < used.size(); ++i) s += "---|";
+  s += "\n";
+  for (int a = 0; a < kAngleBins; ++a) {
+    if (!by_angle[a].n) continue;
+    s += "| " + angle_name(a) + " |";
+    for (int b : used) s += " " + share(grid[a][b]) + " |";
+    s += "\n";
+  }
+  return s;
+}
+
+std::string ReidCsvHeader() {
+  return "policy,image,animal_id,flank,usable,flank_off_deg,box_px,in_gallery,rank1,correct,"
+         "verified,score,inliers\n";
+}
+
+std::string ReidCsvRows(const std::string& policy, const std::vector<ReidQuery>& rows) {
+  std::string s;
+  for (const ReidQuery& q : rows) {
+    const ReidCapture& c = q.capture;
+    s += policy + "," + c.photo.image_path + "," + std::to_string(c.animal_id) + "," +
+         FlankGroupName(c.photo.flank) + "," + (c.usable ? "1" : "0") + "," +
+         Fixed(c.flank_off_deg, 1) + "," + Fixed(c.box_px, 0) + "," + (q.in_gallery ? "1" : "0") +
+         "," + q.rank1 + "," + (q.correct ? "1" : "0") + "," + (q.verified ? "1" : "0") + "," +
+         Fixed(q.score, 4) + "," + std::to_string(q.inliers) + "\n";
+  }
+  return s;
+}
+
+}  // namespace doac
