@@ -52,6 +52,7 @@ struct SimArgs {
   double speed = 0;                // --speed: times real time (default 1 with --ui)
   bool reid = false;               // --reid: identify the captures against another mission's
   int64_t reid_gallery_seed = -1;  // its seed (default: --seed + 1000)
+  bool reid_sweep = false;         // --reid-sweep: the flank-angle / box-size study
 };
 
 std::atomic<bool> g_stop{false};
@@ -147,6 +148,8 @@ void Run(const SimArgs& a) {
   uint64_t gallery_seed = 0;
   std::string reid_csv = ReidCsvHeader(), reid_summary;
   std::vector<ReidQuery> reid_pooled;
+  std::vector<ReidCapture> gallery_photos;
+  if (a.reid_sweep && !a.reid) throw Error("--reid-sweep: needs --reid (the gallery)");
   if (a.reid) {
     gallery_seed =
         a.reid_gallery_seed >= 0 ? static_cast<uint64_t>(a.reid_gallery_seed) : a.seed + 1000;
@@ -160,6 +163,7 @@ void Run(const SimArgs& a) {
     std::set<int> ids;
     for (const ReidCapture& c : photos) ids.insert(c.animal_id);
     gallery = std::make_unique<ReidGallery>(photos, IdentifyConfig{});
+    gallery_photos = photos;
     reid_summary =
         "Gallery: the usable captures of one orbit mission (one animal at a time), seed " +
         std::to_string(gallery_seed) + " (" + dir + "): " + std::to_string(photos.size()) +
@@ -190,19 +194,42 @@ void Run(const SimArgs& a) {
       const std::string dir = a.compare ? a.out + "/" + p : a.out;
       shown.push_back(FlyShown(a, {cfg, p, a.seed, dir}, fly));
       if (gallery) {
-        const ReidMetrics m = gallery->Evaluate(QueryCaptures(shown.back()));
-        rows.back().reid = SummarizeReid({m});
-        reid_csv += ReidCsvRows(p, m.rows);
-        reid_pooled.insert(reid_pooled.end(), m.rows.begin(), m.rows.end());
+        // The shown flight, and with --episodes N the other seeds flown
+        // again with drawing, each identified against the gallery.
+        std::vector<ReidMetrics> flights = {gallery->Evaluate(QueryCaptures(shown.back()))};
+        for (int i = 1; i < a.episodes; ++i) {
+          const uint64_t s = a.seed + static_cast<uint64_t>(i);
+          const SimEpisodeResult r =
+              fly({cfg, p, s, dir + "/reid-flights/seed-" + std::to_string(s)});
+          flights.push_back(gallery->Evaluate(QueryCaptures(r)));
+        }
+        rows.back().reid = SummarizeReid(flights);
+        for (const ReidMetrics& m : flights) {
+          reid_csv += ReidCsvRows(p, m.rows);
+          reid_pooled.insert(reid_pooled.end(), m.rows.begin(), m.rows.end());
+        }
       }
     }
+  }
+  std::string sweep_md;
+  if (gallery && a.reid_sweep) {
+    const ReidMetrics m = gallery->Evaluate(
+        SweepCaptures(cfg, a.seed, gallery_photos, ReidSweep{}, a.out + "/reid-sweep"));
+    reid_csv += ReidCsvRows("sweep", m.rows);
+    sweep_md =
+        "\n## Controlled sweep (--reid-sweep)\n\nEvery individual and flank of the "
+        "gallery photographed alone in the world of seed " +
+        std::to_string(a.seed) +
+        ", 20 degrees from above, at flank offsets and box sizes across the bins (" +
+        std::to_string(m.queries) + " views, " + std::to_string(m.wrong_verified) +
+        " verified wrong).\n\n" + ReidBinsMarkdown(m.rows);
   }
   if (gallery) {
     WriteFileAtomic(a.out + "/reid.csv", reid_csv);
     WriteFileAtomic(a.out + "/reid.md", "# doac sim --reid\n\n" + reid_summary +
                                             CompareMarkdown(rows) +
                                             "\n## By flank offset and box size (all policies)\n\n" +
-                                            ReidBinsMarkdown(reid_pooled));
+                                            ReidBinsMarkdown(reid_pooled) + sweep_md);
   }
   if (!a.no_outputs) {
     SimReportInput in;
@@ -274,11 +301,15 @@ void Setup(CLI::App& app) {
   sub->add_flag("--reid", a->reid,
                 "measure re-identification: a gallery from an orbit mission (one animal at a "
                 "time) over the same population (seed --seed + 1000, written to "
-                "OUT/reid-gallery), each policy's captures identified against it; reid_* "
-                "columns, reid.md and reid.csv");
+                "OUT/reid-gallery), each policy's captures identified against it (with "
+                "--episodes N: N drawn flights per policy); reid_* columns, reid.md, reid.csv");
   sub->add_option("--reid-gallery-seed", a->reid_gallery_seed,
                   "episode seed of the --reid gallery mission (default --seed + 1000)")
       ->check(Within(0, 1.8e19));
+  sub->add_flag("--reid-sweep", a->reid_sweep,
+                "with --reid: also photograph every gallery individual across flank offsets "
+                "(7.5 degree bins to 60) and box sizes (100 px bins, 200-900) and identify "
+                "those views (reid.md, OUT/reid-sweep)");
   sub->callback([a] { Run(*a); });
 }
 

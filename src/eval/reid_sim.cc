@@ -3,9 +3,16 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <random>
 #include <set>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
+#include "sim/camera.h"
+#include "sim/render.h"
+#include "sim/scenario.h"
+#include "sim/usable.h"
 
 namespace doac {
 namespace {
@@ -107,6 +114,82 @@ ReidMetrics ReidGallery::Evaluate(const std::vector<ReidCapture>& queries) const
   }
   m.individuals_identified = static_cast<int>(found.size());
   return m;
+}
+
+std::vector<ReidCapture> SweepCaptures(const Json& config, uint64_t seed,
+                                       const std::vector<ReidCapture>& gallery,
+                                       const ReidSweep& sweep, const std::string& dir) {
+  std::set<std::pair<int, FlankGroup>> held;
+  for (const ReidCapture& g : gallery) {
+    if (g.photo.flank == FlankGroup::kLeft || g.photo.flank == FlankGroup::kRight)
+      held.insert({g.animal_id, g.photo.flank});
+  }
+  const sim::World w(sim::WorldConfigFromConfig(config), seed);
+  const sim::Camera cam(CameraFromConfig(config));
+  const sim::UsableCriteria usable = sim::UsableFromConfig(config);
+  std::mt19937_64 rng(seed ^ 0x5EEBull);
+  std::uniform_real_distribution<double> unit(0, 1);
+  MakeDirs(dir);
+  std::vector<ReidCapture> out;
+  for (const auto& [id, flank] : held) {
+    if (id < 0 || id >= static_cast<int>(w.animals().size())) continue;
+    const sim::Animal& a = w.animals()[id];
+    const bool right = flank == FlankGroup::kRight;
+    const double H = a.species.height_m;
+    for (double off0 : sweep.off_deg) {
+      for (double px0 : sweep.box_px) {
+        const double off = off0 + 7.5 * unit(rng), want = px0 + 100 * unit(rng);
+        // Seen from the animal, the camera is at bearing heading +- (90 + off).
+        const double side = right ? 1 : -1;
+        const double bearing = a.heading + side * (M_PI / 2 + off * M_PI / 180);
+        const double dep = sweep.depression_deg * M_PI / 180;
+        // The box's smaller side is about the body's height (or its
+        // foreshortened length) over the distance; refined by projection.
+        double dist = 1.2 * H * cam.focal_px() / want;
+        sim::DroneState d = w.drone();
+        d.vel.setZero(), d.gust.setZero();
+        Box box;
+        for (int it = 0; it < 4; ++it) {
+          const Eigen::Vector3d centre(a.pos.x(), a.pos.y(), -0.6 * H);
+          d.pos =
+              centre + dist * Eigen::Vector3d(std::cos(dep) * std::cos(bearing),
+                                              std::cos(dep) * std::sin(bearing), -std::sin(dep));
+          d.yaw = std::atan2(-std::sin(bearing), -std::cos(bearing));
+          d.gimbal_pitch_deg = -sweep.depression_deg;
+          double x1 = 1e9, y1 = 1e9, x2 = -1e9, y2 = -1e9;
+          for (const Eigen::Vector3d& p : sim::Camera::BodyCorners(a)) {
+            Eigen::Vector2d q;
+            if (!cam.Project(d, p, &q)) continue;
+            x1 = std::min(x1, q.x()), y1 = std::min(y1, q.y());
+            x2 = std::max(x2, q.x()), y2 = std::max(y2, q.y());
+          }
+          box = Box{static_cast<float>(x1), static_cast<float>(y1), static_cast<float>(x2),
+                    static_cast<float>(y2)};
+          dist *= box.min_side() / want;
+        }
+        if (box.x1 < 0 || box.y1 < 0 || box.x2 > cam.config().width || box.y2 > cam.config().height)
+          continue;  // would be cut by the frame edge
+        char name[96];
+        std::snprintf(name, sizeof name, "/sweep_a%d_%s_off%04.1f_px%03.0f.jpg", id,
+                      right ? "right" : "left", off, box.min_side());
+        const std::string path = dir + name;
+        std::vector<uchar> jpg;
+        cv::imencode(".jpg", sim::RenderView(cam, d, {a}, {}), jpg, {cv::IMWRITE_JPEG_QUALITY, 95});
+        WriteFileAtomic(path,
+                        std::string_view(reinterpret_cast<const char*>(jpg.data()), jpg.size()));
+        SimCapture c;
+        c.animal_id = id;
+        c.image = path;
+        c.box = c.true_box = box;
+        c.rel_azimuth_deg = side * (90 + off);
+        c.true_pose = c.reported_pose = right ? Pose::kRight : Pose::kLeft;
+        c.usable = off <= usable.flank_tolerance_deg && box.w() >= usable.min_box_w_px &&
+                   box.h() >= usable.min_box_h_px;
+        out.push_back(FromCapture(c, flank));
+      }
+    }
+  }
+  return out;
 }
 
 SimReid SummarizeReid(const std::vector<ReidMetrics>& flights) {

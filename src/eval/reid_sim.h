@@ -17,6 +17,7 @@
 #define DOAC_EVAL_REID_SIM_H_
 
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,22 @@ class ReidGallery {
   IdentifyConfig cfg_;
   std::unique_ptr<Gallery> gallery_;
 };
+
+// A controlled sweep of views for the flank-angle / box-size study: every
+// individual and flank the gallery holds, photographed alone in the world of
+// episode `seed` (so elsewhere and heading otherwise than in the gallery),
+// with the mission's camera, `off_deg` from square on the flank (a random
+// extra within the 7.5 degree bin) and at the distance that makes the true
+// box's smaller side `box_px` (ditto within 100 px), from 20 degrees above;
+// each frame written as JPEG (quality 95) into `dir`. Deterministic in seed.
+struct ReidSweep {
+  std::vector<double> off_deg = {0, 7.5, 15, 22.5, 30, 37.5, 45, 52.5};
+  std::vector<double> box_px = {200, 300, 400, 500, 600, 700, 800};
+  double depression_deg = 20;
+};
+std::vector<ReidCapture> SweepCaptures(const Json& config, uint64_t seed,
+                                       const std::vector<ReidCapture>& gallery,
+                                       const ReidSweep& sweep, const std::string& dir);
 
 // The aggregate row's re-ID fields over one or more flights' metrics.
 SimReid SummarizeReid(const std::vector<ReidMetrics>& flights);
