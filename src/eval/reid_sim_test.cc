@@ -105,15 +105,49 @@ TEST(ReidSim, CaptureInEpisodeBMatchesTheSameIndividualInEpisodeA) {
                               (dir / ("s" + std::to_string(i) + "r.jpg"))));
   }
   const ReidMetrics none = g.Evaluate(strangers);
-  for (const auto& r : m.rows)
-    std::printf("Q %s -> %s %d %d\n", r.capture.photo.individual.c_str(), r.rank1.c_str(),
-                r.inliers, r.verified);
-  for (const auto& r : none.rows)
-    std::printf("S %s -> %s %d %d\n", r.capture.photo.individual.c_str(), r.rank1.c_str(),
-                r.inliers, r.verified);
   EXPECT_EQ(none.identified, 0);
   EXPECT_EQ(none.wrong_verified, 0);
-  if (!std::getenv("KEEP")) fs::remove_all(dir);
+  fs::remove_all(dir);
+}
+
+TEST(ReidSim, SweepPhotographsTheGalleryIndividualsAtTheAskedSizes) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "reid_sim_sweep";
+  fs::remove_all(dir);
+  Json cfg = SimMissionConfig(Json::object(), sim::LoadScenario("herd"), {});
+  ReidCapture g;
+  g.animal_id = 2;
+  g.photo.flank = FlankGroup::kLeft;
+  ReidSweep sw;
+  sw.off_deg = {0};
+  sw.box_px = {600};
+  const std::vector<ReidCapture> v = SweepCaptures(cfg, 5, {g, g}, sw, dir.string());
+  ASSERT_EQ(v.size(), 1u);  // one view per individual and flank, however many photos
+  EXPECT_EQ(v[0].animal_id, 2);
+  EXPECT_EQ(v[0].photo.flank, FlankGroup::kLeft);
+  EXPECT_GE(v[0].box_px, 590);
+  EXPECT_LE(v[0].box_px, 710);
+  EXPECT_LT(v[0].flank_off_deg, 7.5);
+  EXPECT_TRUE(v[0].usable);
+  EXPECT_TRUE(fs::is_regular_file(v[0].photo.image_path));
+  fs::remove_all(dir);
+}
+
+TEST(ReidSim, ColumnsAndJsonOnlyWhenMeasured) {
+  SimAggregate plain;
+  plain.policy = "orbit";
+  EXPECT_EQ(CompareTable({plain}).find("reid_"), std::string::npos);
+  EXPECT_FALSE(AggregateJson(plain).contains("reid"));
+  SimAggregate r = plain;
+  ReidMetrics m;
+  m.queries = m.in_gallery = m.correct = m.identified = 2;
+  m.individuals_identified = 1;
+  r.reid = SummarizeReid({m, ReidMetrics{}});
+  EXPECT_NE(CompareTable({plain, r}).find("reid_ids/flight"), std::string::npos);
+  EXPECT_NE(CompareMarkdown({r}).find("| 1.000/- |"), std::string::npos) << CompareMarkdown({r});
+  const Json j = AggregateJson(r);
+  EXPECT_EQ(j["reid"]["flights"], 2);
+  EXPECT_DOUBLE_EQ(j["reid"]["identified_individuals_per_flight"].get<double>(), 0.5);
+  EXPECT_TRUE(j["reid"]["usable_rank1_accuracy"].is_null());
 }
 
 TEST(ReidSim, BinsTableNamesTheBins) {
