@@ -220,7 +220,7 @@ void Run(const SimArgs& a) {
         "\n## Controlled sweep (--reid-sweep)\n\nEvery individual and flank of the "
         "gallery photographed alone in the world of seed " +
         std::to_string(a.seed) +
-        ", 20 degrees from above, at flank offsets and box sizes across the bins (" +
+        ", 32 degrees from above, at flank offsets and box sizes across the bins (" +
         std::to_string(m.queries) + " views, " + std::to_string(m.wrong_verified) +
         " verified wrong).\n\n" + ReidBinsMarkdown(m.rows);
   }

@@ -140,8 +140,8 @@ std::vector<ReidCapture> SweepCaptures(const Json& config, uint64_t seed,
       for (double px0 : sweep.box_px) {
         const double off = off0 + 7.5 * unit(rng), want = px0 + 100 * unit(rng);
         // Seen from the animal, the camera is at bearing heading +- (90 + off).
-        const double side = right ? 1 : -1;
-        const double bearing = a.heading + side * (M_PI / 2 + off * M_PI / 180);
+        const double side = right ? 1 : -1, toward = unit(rng) < 0.5 ? 1 : -1;
+        const double bearing = a.heading + side * (M_PI / 2 + toward * off * M_PI / 180);
         const double dep = sweep.depression_deg * M_PI / 180;
         // The box's smaller side is about the body's height (or its
         // foreshortened length) over the distance; refined by projection.
@@ -181,7 +181,7 @@ std::vector<ReidCapture> SweepCaptures(const Json& config, uint64_t seed,
         c.animal_id = id;
         c.image = path;
         c.box = c.true_box = box;
-        c.rel_azimuth_deg = side * (90 + off);
+        c.rel_azimuth_deg = side * (90 - toward * off);
         c.true_pose = c.reported_pose = right ? Pose::kRight : Pose::kLeft;
         c.usable = off <= usable.flank_tolerance_deg && box.w() >= usable.min_box_w_px &&
                    box.h() >= usable.min_box_h_px;

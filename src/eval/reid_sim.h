@@ -86,13 +86,13 @@ class ReidGallery {
 // individual and flank the gallery holds, photographed alone in the world of
 // episode `seed` (so elsewhere and heading otherwise than in the gallery),
 // with the mission's camera, `off_deg` from square on the flank (a random
-// extra within the 7.5 degree bin) and at the distance that makes the true
-// box's smaller side `box_px` (ditto within 100 px), from 20 degrees above;
-// each frame written as JPEG (quality 95) into `dir`. Deterministic in seed.
+// extra within the 7.5 degree bin; toward the head or the tail at random) and at the distance that
+// makes the true box's smaller side `box_px` (ditto within 100 px), from 32 degrees above; each
+// frame written as JPEG (quality 95) into `dir`. Deterministic in seed.
 struct ReidSweep {
   std::vector<double> off_deg = {0, 7.5, 15, 22.5, 30, 37.5, 45, 52.5};
   std::vector<double> box_px = {200, 300, 400, 500, 600, 700, 800};
-  double depression_deg = 20;
+  double depression_deg = 32;  // the missions' captures: mostly 30-35
 };
 std::vector<ReidCapture> SweepCaptures(const Json& config, uint64_t seed,
                                        const std::vector<ReidCapture>& gallery,

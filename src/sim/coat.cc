@@ -60,9 +60,9 @@ struct StripeFlank {
   double tilt = 0;
   StripeFlank(std::mt19937_64& r, double len, double girth)
       : warp(r, 8, 0.25, 1.2, 3.5), width(r, 5, 0.12, 0.5, 0.6) {
-    inv_lambda = 1.0 / U(r, 0.11, 0.16);
+    inv_lambda = 1.0 / U(r, 0.08, 0.12);
     tilt = U(r, -0.35, 0.35);
-    const int n = static_cast<int>(U(r, 6, 12));
+    const int n = static_cast<int>(U(r, 10, 18));
     for (int i = 0; i < n; ++i) {
       defects.push_back(
           {U(r, -0.4, 0.4) * len, U(r, -0.13, 0.13) * girth, U(r, 0, 1) < 0.5 ? -1.0 : 1.0});
