@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,7 @@
 #include "core/flag_checks.h"
 #include "eval/arsdk_mission.h"
 #include "eval/montecarlo.h"
+#include "eval/reid_sim.h"
 #include "eval/report.h"
 #include "eval/sim_mission.h"
 #include "eval/sitl.h"
@@ -52,6 +54,9 @@ struct SimArgs {
 
   // --chaos SEED: a chaos flight over MAVLink (eval/sitl_chaos.h); -1: none.
   int64_t chaos = -1;
+  bool reid = false;               // --reid: identify the captures against another mission's
+  int64_t reid_gallery_seed = -1;  // its seed (default: --seed + 1000)
+  bool reid_sweep = false;         // --reid-sweep: the flank-angle / box-size study
 };
 
 std::atomic<bool> g_stop{false};
@@ -130,6 +135,7 @@ void Run(const SimArgs& a) {
   if (watched && (a.compare || a.episodes != 1 || a.no_outputs)) {
     throw Error("--ui/--gcs/--speed: watch one mission (no --compare, --episodes or --no-outputs)");
   }
+  if (watched && a.reid) throw Error("--reid: not while watching a mission (--ui/--gcs/--speed)");
   if (watched) {
     std::signal(SIGINT, OnStop);
     std::signal(SIGTERM, OnStop);
@@ -148,6 +154,40 @@ void Run(const SimArgs& a) {
     std::printf("%s", CompareTable(in.rows).c_str());
     std::printf("report: %s/report.md\n", a.out.c_str());
     return;
+  }
+
+  if (a.reid && a.no_outputs) {
+    throw Error("--reid: identifies the written captures (drop --no-outputs)");
+  }
+  // --reid: the gallery, one orbit mission over the same population (the
+  // configuration's sim.population_seed) on another episode seed.
+  std::unique_ptr<ReidGallery> gallery;
+  uint64_t gallery_seed = 0;
+  std::string reid_csv = ReidCsvHeader(), reid_summary;
+  std::vector<ReidQuery> reid_pooled;
+  std::vector<ReidCapture> gallery_photos;
+  if (a.reid_sweep && !a.reid) throw Error("--reid-sweep: needs --reid (the gallery)");
+  if (a.reid) {
+    gallery_seed =
+        a.reid_gallery_seed >= 0 ? static_cast<uint64_t>(a.reid_gallery_seed) : a.seed + 1000;
+    const std::string dir = a.out + "/reid-gallery";
+    // One animal at a time (the survey off): a gallery wants both flanks of
+    // each individual it holds.
+    Json gcfg = cfg;
+    gcfg["mission"]["herd"]["enabled"] = false;
+    const std::vector<ReidCapture> photos =
+        GalleryCaptures(fly({gcfg, "orbit", gallery_seed, dir}));
+    std::set<int> ids;
+    for (const ReidCapture& c : photos) ids.insert(c.animal_id);
+    gallery = std::make_unique<ReidGallery>(photos, IdentifyConfig{});
+    gallery_photos = photos;
+    reid_summary =
+        "Gallery: the usable captures of one orbit mission (one animal at a time), seed " +
+        std::to_string(gallery_seed) + " (" + dir + "): " + std::to_string(photos.size()) +
+        " photos of " + std::to_string(ids.size()) +
+        " individuals. Queries: every capture of an animal in each policy's flight, "
+        "seed " +
+        std::to_string(a.seed) + ".\n\n";
   }
 
   std::vector<SimAggregate> rows;
@@ -170,7 +210,43 @@ void Run(const SimArgs& a) {
       // The first seed again, now drawing: identical physics, plus files.
       const std::string dir = a.compare ? a.out + "/" + p : a.out;
       shown.push_back(FlyShown(a, {cfg, p, a.seed, dir}, fly));
+      if (gallery) {
+        // The shown flight, and with --episodes N the other seeds flown
+        // again with drawing, each identified against the gallery.
+        std::vector<ReidMetrics> flights = {gallery->Evaluate(QueryCaptures(shown.back()))};
+        for (int i = 1; i < a.episodes; ++i) {
+          const uint64_t s = a.seed + static_cast<uint64_t>(i);
+          const SimEpisodeResult r =
+              fly({cfg, p, s, dir + "/reid-flights/seed-" + std::to_string(s)});
+          flights.push_back(gallery->Evaluate(QueryCaptures(r)));
+        }
+        rows.back().reid = SummarizeReid(flights);
+        for (const ReidMetrics& m : flights) {
+          reid_csv += ReidCsvRows(p, m.rows);
+          reid_pooled.insert(reid_pooled.end(), m.rows.begin(), m.rows.end());
+        }
+      }
     }
+  }
+  std::string sweep_md;
+  if (gallery && a.reid_sweep) {
+    const ReidMetrics m = gallery->Evaluate(
+        SweepCaptures(cfg, a.seed, gallery_photos, ReidSweep{}, a.out + "/reid-sweep"));
+    reid_csv += ReidCsvRows("sweep", m.rows);
+    sweep_md =
+        "\n## Controlled sweep (--reid-sweep)\n\nEvery individual and flank of the "
+        "gallery photographed alone in the world of seed " +
+        std::to_string(a.seed) +
+        ", 32 degrees from above, at flank offsets and box sizes across the bins (" +
+        std::to_string(m.queries) + " views, " + std::to_string(m.wrong_verified) +
+        " verified wrong).\n\n" + ReidBinsMarkdown(m.rows);
+  }
+  if (gallery) {
+    WriteFileAtomic(a.out + "/reid.csv", reid_csv);
+    WriteFileAtomic(a.out + "/reid.md", "# doac sim --reid\n\n" + reid_summary +
+                                            CompareMarkdown(rows) +
+                                            "\n## By flank offset and box size (all policies)\n\n" +
+                                            ReidBinsMarkdown(reid_pooled) + sweep_md);
   }
   if (!a.no_outputs) {
     SimReportInput in;
@@ -200,6 +276,7 @@ void Run(const SimArgs& a) {
     std::printf("%s: %.0f s simulated in %.2f s wall (%.0fx real time per core)\n",
                 r.policy.c_str(), r.sim_seconds, r.wall_seconds, r.speedup());
   }
+  if (gallery) std::printf("re-ID: %s/reid.md, %s/reid.csv\n", a.out.c_str(), a.out.c_str());
   if (!a.no_outputs) std::printf("report: %s/report.md\n", a.out.c_str());
 }
 
@@ -243,6 +320,18 @@ void Setup(CLI::App& app) {
                   "injected at random from SEED; prints the answers against their bounds and "
                   "writes chaos.json under --out")
       ->check(Within(0, 9.2e18));
+  sub->add_flag("--reid", a->reid,
+                "measure re-identification: a gallery from an orbit mission (one animal at a "
+                "time) over the same population (seed --seed + 1000, written to "
+                "OUT/reid-gallery), each policy's captures identified against it (with "
+                "--episodes N: N drawn flights per policy); reid_* columns, reid.md, reid.csv");
+  sub->add_option("--reid-gallery-seed", a->reid_gallery_seed,
+                  "episode seed of the --reid gallery mission (default --seed + 1000)")
+      ->check(Within(0, 1.8e19));
+  sub->add_flag("--reid-sweep", a->reid_sweep,
+                "with --reid: also photograph every gallery individual across flank offsets "
+                "(7.5 degree bins to 60) and box sizes (100 px bins, 200-900) and identify "
+                "those views (reid.md, OUT/reid-sweep)");
   sub->callback([a] { Run(*a); });
 }
 
