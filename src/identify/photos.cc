@@ -218,8 +218,17 @@ std::vector<Photo> ReadSource(const std::string& path, bool gallery) {
   std::sort(rows.begin(), rows.end());
   if (fs::is_regular_file(p / "annotations.json", ec)) return FromCoco(p);
   if (!rows.empty()) return FromWildbookRows(p, rows);
+  // A mission's events.csv or captures/ somewhere inside: run folders (the
+  // export reader refuses a folder without them).
+  bool run_like = false;
+  for (auto it = fs::recursive_directory_iterator(p, ec); !ec && it != fs::end(it) && !run_like;
+       it.increment(ec)) {
+    const std::string n = it->path().filename().string();
+    run_like = n == "events.csv" || (n == "captures" && it->is_directory());
+  }
   int without = 0;
-  std::vector<Photo> v = FromRuns({path}, &without);
+  std::vector<Photo> v;
+  if (run_like) v = FromRuns({path}, &without);
   if (!v.empty()) return v;
   if (without > 0) {
     throw Error(path + ": its " + std::to_string(without) +

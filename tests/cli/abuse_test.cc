@@ -32,18 +32,7 @@ std::string Scratch() {
 
 // Runs a /bin/sh command line (redirections of its own) and returns its exit
 // status and what it printed on the stdout of the shell.
-RunResult Shell(const std::string& script) {
-  RunResult r;
-  FILE* p = ::popen(("timeout 60 sh -c '" + script + "'").c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-  const int st = ::pclose(p);
-  if (WIFEXITED(st)) r.status = WEXITSTATUS(st);
-  if (WIFSIGNALED(st)) r.status = 128 + WTERMSIG(st);
-  return r;
-}
+RunResult Shell(const std::string& script) { return RunShell(script); }
 
 // Refused: exit status 2 (bad input, not a crash or a timeout), one line that
 // holds `want`.

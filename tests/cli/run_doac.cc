@@ -33,6 +33,11 @@ RunResult Finish(FILE* p) {
 
 RunResult RunDoac(const std::string& args, int timeout_s) { return Finish(Start(args, timeout_s)); }
 
+RunResult RunShell(const std::string& script, int timeout_s) {
+  return Finish(
+      ::popen(("timeout " + std::to_string(timeout_s) + " sh -c '" + script + "'").c_str(), "r"));
+}
+
 std::vector<RunResult> RunDoacAll(const std::vector<std::string>& args, int timeout_s) {
   // Outputs here are small (help texts), far below a pipe's buffer, so
   // reading one after the other never blocks a writer.

@@ -22,6 +22,9 @@ RunResult RunDoac(const std::string& args, int timeout_s = 60);
 // libraries): the results in the order of `args`.
 std::vector<RunResult> RunDoacAll(const std::vector<std::string>& args, int timeout_s = 60);
 
+// Runs a /bin/sh script (its own redirections; no single quotes) under
+// `timeout SECONDS`: its exit status and what it printed on stdout.
+RunResult RunShell(const std::string& script, int timeout_s = 60);
 // The path of the binary under test.
 std::string DoacBinary();
 
