@@ -150,7 +150,9 @@ TEST(MavlinkVehicle, LandDisarmsOnTouchdown) {
   ASSERT_TRUE(v.Takeoff(2.0));
   ASSERT_TRUE(v.Land());
   EXPECT_TRUE(Eventually([&] { return !lb.ap().armed(); }));
-  EXPECT_LT(v.GetTelemetry().alt_rel_m, 0.7);  // the sim's skids: 0.5 m
+  // The telemetry stream may still carry a sample from just before touchdown.
+  EXPECT_TRUE(Eventually([&] { return v.GetTelemetry().alt_rel_m < 0.7; }))
+      << v.GetTelemetry().alt_rel_m;  // the sim's skids: 0.5 m
 }
 
 // Killing the vehicle's radio: the safety layer, fed the link's heartbeat

@@ -132,7 +132,10 @@ def main():
             stats()), 20, 0.2)
         check(s is not None, 'video frames arrive and change (%s frames, %s distinct)' % (
             stats()['frames'], len(set(stats()['frameHashes']))))
-        img_w = driver.execute_script("return document.getElementById('video').naturalWidth")
+        natural_width = lambda: driver.execute_script(
+            "return document.getElementById('video').naturalWidth")
+        img_w = wait_for(lambda: (lambda w: w if w and w > 100 else None)(natural_width()), 5,
+                         0.1) or natural_width()
         check(img_w and img_w > 100, 'the video image is shown (%s px wide)' % img_w)
 
         # State and telemetry update.
