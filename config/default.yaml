@@ -133,7 +133,7 @@ mission:
     descend_radius_m: 10.0        # leave the transit height this far from the viewpoint; m in [0, 1000]
     stage_m: 20.0                 # the last run to a viewpoint is flown along its line of sight, descending from the transit height, so the camera sees where the drone comes down; m in [0, 1000]
     arrive_radius_m: 2.5          # at the viewpoint within this; m in [0, 1000]
-    transit_speed_mps: 2.0        # speed far from animals; m/s in (0, 30]
+    transit_speed_mps: 3.0        # speed far from animals; m/s in (0, 30]
     near_speed_mps: 1.0           # speed within slow_share x an animal's flight-initiation distance; m/s in (0, 30]
     slow_share: 1.1               # slow down where the disturbance distance to an animal is below this share of its FID; in [0, 100]
     vertical_speed_mps: 1.0       # climb and descent; m/s in (0, 20]
@@ -154,6 +154,12 @@ mission:
     view_offset_deg: 12.0         # each flank's viewpoint is also tried this far round the animal either way; deg in [0, 45]
     round_any: true               # at a viewpoint, circle round the animal to its flank whatever pose it shows (false: only when it is one pose off)
     max_overlap_frac: 0.15        # opportunistic capture: at most this share of the box covered by another; in [0, 1]
+    pounce: true                  # wait at a watch point outside every FID on the viewpoint's line of sight and go in only when the flank shows (false: wait at the viewpoint)
+    watch_share: 1.1              # the watch point is the lowest point of the line of sight where every animal's disturbance distance is at least this share of its FID; in [0, 100]
+    pounce_speed_mps: 3.0         # speed down the line of sight from the watch point to the viewpoint and back; m/s in (0, 30]
+    abort_s: 0.7                  # going in is called off when the flank has not been seen this long; s in [0, 3600]
+    pair_bonus: 1.0               # a flank whose mirror flank is already captured counts 1 + this in a viewpoint's gain (a pair identifies the animal); in [0, 100]
+    max_run_m: 15.0               # going in at once on any animal in view that shows a flank it needs, when its viewpoint on the line of sight is this close and outside min_fid_share of every FID; 0 = only the planned one; m in [0, 1000]
 
   # Herd roster (orbit): one entry per individual, across track losses.
   roster:

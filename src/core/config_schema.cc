@@ -325,7 +325,7 @@ Schema Build() {
           "the last run to a viewpoint is flown along its line of sight, descending from the "
           "transit height, so the camera sees where the drone comes down"));
   key(Num("mission.herd.arrive_radius_m", 2.5, In(0, 1000), kM, "at the viewpoint within this"));
-  key(Num("mission.herd.transit_speed_mps", 2.0, Above(0, 30), kMps, "speed far from animals"));
+  key(Num("mission.herd.transit_speed_mps", 3.0, Above(0, 30), kMps, "speed far from animals"));
   key(Num("mission.herd.near_speed_mps", 1.0, Above(0, 30), kMps,
           "speed within slow_share x an animal's flight-initiation distance"));
   key(Num("mission.herd.slow_share", 1.1, In(0, 100), "",
@@ -366,6 +366,23 @@ Schema Build() {
            "only when it is one pose off)"));
   key(Num("mission.herd.max_overlap_frac", 0.15, In(0, 1), "",
           "opportunistic capture: at most this share of the box covered by another"));
+  key(Bool("mission.herd.pounce", true,
+           "wait at a watch point outside every FID on the viewpoint's line of sight and go in "
+           "only when the flank shows (false: wait at the viewpoint)"));
+  key(Num("mission.herd.watch_share", 1.1, In(0, 100), "",
+          "the watch point is the lowest point of the line of sight where every animal's "
+          "disturbance distance is at least this share of its FID"));
+  key(Num("mission.herd.pounce_speed_mps", 3.0, Above(0, 30), kMps,
+          "speed down the line of sight from the watch point to the viewpoint and back"));
+  key(Num("mission.herd.abort_s", 0.7, In(0, 3600), kS,
+          "going in is called off when the flank has not been seen this long"));
+  key(Num("mission.herd.pair_bonus", 1.0, In(0, 100), "",
+          "a flank whose mirror flank is already captured counts 1 + this in a viewpoint's gain "
+          "(a pair identifies the animal)"));
+  key(Num("mission.herd.max_run_m", 15.0, In(0, 1000), kM,
+          "going in at once on any animal in view that shows a flank it needs, when its "
+          "viewpoint on the line of sight is this close and outside min_fid_share of every FID; "
+          "0 = only the planned one"));
 
   sec("mission.roster", "Herd roster (orbit): one entry per individual, across track losses.");
   key(Num("mission.roster.assoc_radius_m", 4.0, In(0, 1000), kM,

@@ -51,8 +51,14 @@ HerdConfig HerdConfigFromConfig(const Json& config) {
   num("fov_deg", &c.fov_deg);
   num("view_offset_deg", &c.view_offset_deg);
   num("max_overlap_frac", &c.max_overlap_frac);
+  c.pounce = GetBool(s, "pounce", c.pounce, w);
+  num("watch_share", &c.watch_share);
+  num("pounce_speed_mps", &c.pounce_speed_mps);
+  num("abort_s", &c.abort_s);
+  num("pair_bonus", &c.pair_bonus);
+  num("max_run_m", &c.max_run_m);
   for (double v : {c.capture_range_m, c.transit_alt_m, c.transit_speed_mps, c.near_speed_mps,
-                   c.vertical_speed_mps, c.heading_age_s, c.position_age_s}) {
+                   c.vertical_speed_mps, c.heading_age_s, c.position_age_s, c.pounce_speed_mps}) {
     if (!(v > 0) || !std::isfinite(v)) {
       throw Error(w + ": ranges, heights, speeds and ages must be positive and finite");
     }
@@ -131,10 +137,13 @@ std::optional<HerdPlan> HerdPlanner::Score(HerdPlan p, const HerdRoster& roster,
     return std::nullopt;
   }
   const double tol = cfg_.flank_tolerance_deg * kDeg;
-  auto fresh = [&](const RosterEntry& r) {
-    return std::exp(-(t - r.heading_t) / cfg_.heading_age_s);
+  // A flank whose mirror is already in hand completes an identifiable
+  // pair: it counts 1 + pair_bonus.
+  auto fresh = [&](const RosterEntry& r, Pose f) {
+    return std::exp(-(t - r.heading_t) / cfg_.heading_age_s) *
+           (r.HasFlank(MirrorPose(f)) ? 1 + cfg_.pair_bonus : 1.0);
   };
-  p.gain = fresh(*a);
+  p.gain = fresh(*a, p.flank);
   p.also_sees = 0;
   for (const RosterEntry& x : roster.entries()) {
     if (x.id == a->id || x.state != RosterState::kAvailable || !x.has_position || !x.has_heading ||
@@ -148,31 +157,51 @@ std::optional<HerdPlan> HerdPlanner::Score(HerdPlan p, const HerdRoster& roster,
     if (slant < 0.7 * cfg_.capture_range_m || slant > 1.1 * cfg_.capture_range_m) continue;
     for (Pose f : needed(x)) {
       if (std::fabs(Wrap(x.heading_rad - look - FlankRel(f))) <= tol) {
-        p.gain += fresh(x);
+        p.gain += fresh(x, f);
         ++p.also_sees;
       }
     }
   }
   // Flight time: up to transit height, across, down (or straight, when close).
-  const double dist = std::hypot(p.north_m - drone.north_m, p.east_m - drone.east_m);
+  // With pounce the flight goes to the watch point; the run down the line
+  // of sight and back is added.
+  SetWatch(&p, roster, species, t);
+  const double to_n = cfg_.pounce ? p.watch_n : p.north_m;
+  const double to_e = cfg_.pounce ? p.watch_e : p.east_m;
+  const double to_alt = cfg_.pounce ? p.watch_alt : p.alt_m;
+  const double dist = std::hypot(to_n - drone.north_m, to_e - drone.east_m);
   double time = cfg_.settle_s;
   double risk = 0;
-  if (dist > cfg_.descend_radius_m) {
-    const double high = std::max(cfg_.transit_alt_m, p.alt_m);
+  if (cfg_.pounce) {
+    const double run =
+        std::hypot(std::hypot(p.watch_n - p.north_m, p.watch_e - p.east_m), p.watch_alt - p.alt_m);
+    time += 2 * run / cfg_.pounce_speed_mps;
+  }
+  const double stage = cfg_.pounce ? 0.0 : cfg_.stage_m;
+  if (cfg_.pounce && dist > cfg_.descend_radius_m &&
+      ClearPath(roster, species, drone.north_m, drone.east_m, to_n, to_e,
+                std::max(to_alt, drone.alt_m))) {
+    time +=
+        std::fabs(to_alt - drone.alt_m) / cfg_.vertical_speed_mps + dist / cfg_.transit_speed_mps;
+  } else if (dist > cfg_.descend_radius_m) {
+    const double high = std::max(cfg_.transit_alt_m, to_alt);
     time += std::fabs(high - drone.alt_m) / cfg_.vertical_speed_mps +
-            (dist + cfg_.stage_m) / cfg_.transit_speed_mps;
+            (dist + stage) / cfg_.transit_speed_mps;
     // The path's risk, sampled every 3 m at transit height (seconds of exposure).
     const int steps = static_cast<int>(dist / 3.0) + 1;
     for (int i = 1; i <= steps; ++i) {
       const double f = static_cast<double>(i) / steps;
-      risk += RiskAt(roster, species, drone.north_m + f * (p.north_m - drone.north_m),
-                     drone.east_m + f * (p.east_m - drone.east_m), high) *
+      risk += RiskAt(roster, species, drone.north_m + f * (to_n - drone.north_m),
+                     drone.east_m + f * (to_e - drone.east_m), high) *
               (dist / steps) / cfg_.transit_speed_mps;
     }
   } else {
-    time += std::fabs(p.alt_m - drone.alt_m) / cfg_.vertical_speed_mps + dist / cfg_.near_speed_mps;
+    time += std::fabs(to_alt - drone.alt_m) / cfg_.vertical_speed_mps + dist / cfg_.near_speed_mps;
   }
-  risk += RiskAt(roster, species, p.north_m, p.east_m, p.alt_m) * cfg_.dwell_s;
+  // Exposure at the viewpoint: the whole dwell, or with pounce only the
+  // burst there (flank_burst_s is the controller's; a few seconds).
+  risk +=
+      RiskAt(roster, species, p.north_m, p.east_m, p.alt_m) * (cfg_.pounce ? 4.0 : cfg_.dwell_s);
   p.risk = risk;
   p.cost_s = time + cfg_.risk_weight_s * risk;
   return p;
@@ -208,7 +237,17 @@ std::optional<HerdPlan> HerdPlanner::Rescore(const HerdPlan& plan, const HerdRos
   }
   const std::vector<Pose> want = needed(*r);
   if (std::find(want.begin(), want.end(), plan.flank) == want.end()) return std::nullopt;
-  return Score(Viewpoint(*r, plan.flank, plan.offset_rad), roster, species, needed, drone, t);
+  std::optional<HerdPlan> p =
+      Score(Viewpoint(*r, plan.flank, plan.offset_rad), roster, species, needed, drone, t);
+  if (p || !cfg_.pounce) return p;
+  // The animal turned and its viewpoint came too close to another: the
+  // other offsets of the same flank, before the plan is given up.
+  for (double off : {0.0, -cfg_.view_offset_deg, cfg_.view_offset_deg}) {
+    std::optional<HerdPlan> q =
+        Score(Viewpoint(*r, plan.flank, off * kDeg), roster, species, needed, drone, t);
+    if (q && (!p || q->score() > p->score())) p = q;
+  }
+  return p;
 }
 
 std::optional<HerdPlan> HerdPlanner::Keep(const HerdPlan& plan, const HerdRoster& roster,
@@ -239,6 +278,166 @@ bool HerdPlanner::OnFinalRun(const HerdPlan& plan, const DronePose& drone) const
          side < std::max(3.0, 0.3 * behind);
 }
 
+std::optional<HerdPlan> HerdPlanner::SeenNow(const RosterEntry& r, Pose flank, double look_rad,
+                                             const HerdRoster& roster,
+                                             const SpeciesOfEntry& species, const DronePose& drone,
+                                             double t) const {
+  const double offset = Wrap(look_rad - Wrap(r.heading_rad - FlankRel(flank)));
+  HerdPlan p = Viewpoint(r, flank, offset);
+  const double run = std::hypot(std::hypot(p.north_m - drone.north_m, p.east_m - drone.east_m),
+                                p.alt_m - drone.alt_m);
+  if (run > cfg_.max_run_m) return std::nullopt;
+  if (ClosestShare(roster, species, p.north_m, p.east_m, p.alt_m, t) < cfg_.min_fid_share) {
+    return std::nullopt;
+  }
+  p.watch_n = drone.north_m;
+  p.watch_e = drone.east_m;
+  p.watch_alt = drone.alt_m;
+  p.gain = r.HasFlank(MirrorPose(flank)) ? 1 + cfg_.pair_bonus : 1.0;
+  p.cost_s = cfg_.settle_s + 2 * run / cfg_.pounce_speed_mps;
+  return p;
+}
+
+void HerdPlanner::SetWatch(HerdPlan* p, const HerdRoster& roster, const SpeciesOfEntry& species,
+                           double t) const {
+  const double dep = cfg_.view_depression_deg * kDeg;
+  const double top = std::max(cfg_.transit_alt_m, p->alt_m);
+  const double un = std::cos(p->look_rad), ue = std::sin(p->look_rad);
+  const double longest = (top - p->alt_m) / std::sin(dep);
+  for (double u = 0;; u += 0.5) {
+    const double s = std::min(u, longest);
+    const double n = p->north_m - s * std::cos(dep) * un, e = p->east_m - s * std::cos(dep) * ue;
+    const double alt = p->alt_m + s * std::sin(dep);
+    if (s >= longest || ClosestShare(roster, species, n, e, alt, t) >= cfg_.watch_share) {
+      p->watch_n = n;
+      p->watch_e = e;
+      p->watch_alt = alt;
+      return;
+    }
+  }
+}
+
+bool HerdPlanner::ClearPath(const HerdRoster& roster, const SpeciesOfEntry& species, double n0,
+                            double e0, double n1, double e1, double alt) const {
+  const double len = std::hypot(n1 - n0, e1 - e0);
+  const int steps = static_cast<int>(len / 2.0) + 1;
+  for (int i = 0; i <= steps; ++i) {
+    const double f = static_cast<double>(i) / steps;
+    if (ClosestShare(roster, species, n0 + f * (n1 - n0), e0 + f * (e1 - e0), alt) <
+        cfg_.watch_share) {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool HerdPlanner::AtWatch(const HerdPlan& plan, const DronePose& drone) const {
+  return std::hypot(plan.watch_n - drone.north_m, plan.watch_e - drone.east_m) <=
+             cfg_.arrive_radius_m &&
+         std::fabs(plan.watch_alt - drone.alt_m) <= 1.5;
+}
+
+void HerdPlanner::PushOut(const HerdRoster& roster, const SpeciesOfEntry& species,
+                          const DronePose& drone, int except, double* vn, double* ve,
+                          double* want_alt) const {
+  for (const RosterEntry& r : roster.entries()) {
+    if (!r.has_position || r.id == except) continue;
+    const SpeciesProfile& s = species(r);
+    const double fid = s.flight_initiation_m * cfg_.fid_margin;
+    const double d = DisturbanceDistance(r, s, drone.north_m, drone.east_m, drone.alt_m);
+    if (fid <= 0 || d >= fid * cfg_.min_fid_share) continue;
+    const double an = drone.north_m - r.north_m, ae = drone.east_m - r.east_m;
+    const double h = std::max(std::hypot(an, ae), 0.1);
+    const double push = cfg_.near_speed_mps * (1 - d / (fid * cfg_.min_fid_share)) * 2;
+    *vn += push * an / h;
+    *ve += push * ae / h;
+    *want_alt = std::max(*want_alt, drone.alt_m + 2);
+  }
+}
+
+Command HerdPlanner::SteerPounce(const HerdPlan& plan, const HerdRoster& roster,
+                                 const SpeciesOfEntry& species, const DronePose& drone,
+                                 double max_speed_mps, bool go_in) const {
+  const double dep = cfg_.view_depression_deg * kDeg;
+  const double un = std::cos(plan.look_rad), ue = std::sin(plan.look_rad);
+  const double behind = Behind(plan, drone);  // metres short of the viewpoint on the line
+  const double rn = drone.north_m - plan.north_m, re = drone.east_m - plan.east_m;
+  const double side = std::fabs(-rn * ue + re * un);
+  const double line_len = std::hypot(plan.watch_n - plan.north_m, plan.watch_e - plan.east_m);
+  const bool on_line =
+      behind > -cfg_.arrive_radius_m && behind < line_len + 3 && side < std::max(2.0, 0.2 * behind);
+  // Height of the line of sight `b` metres short of the viewpoint.
+  auto line_alt = [&](double b) {
+    return plan.alt_m + std::clamp(b, 0.0, line_len) * std::tan(dep);
+  };
+  double gn, ge, want_alt, speed;
+  const bool down = go_in && on_line;
+  if (down) {
+    gn = plan.north_m;
+    ge = plan.east_m;
+    want_alt = line_alt(behind);
+    speed = std::min(cfg_.pounce_speed_mps, 0.8 * std::max(0.0, behind) + 0.3);
+  } else {
+    gn = plan.watch_n;
+    ge = plan.watch_e;
+    const double dist = std::hypot(gn - drone.north_m, ge - drone.east_m);
+    if (on_line) {
+      want_alt = line_alt(behind);  // back up the line after a pounce
+      speed = std::min(cfg_.pounce_speed_mps, 0.8 * dist + 0.2);
+    } else {
+      // Straight across at the watch height when that keeps outside every
+      // FID (no climb and descent), else high; down to the watch height
+      // over the last descend_radius_m (continuously: no step in the
+      // command as the drone crosses a radius).
+      const double high = std::max(cfg_.transit_alt_m, plan.watch_alt);
+      const double cruise = ClearPath(roster, species, drone.north_m, drone.east_m, gn, ge,
+                                      std::max(plan.watch_alt, drone.alt_m))
+                                ? std::clamp(drone.alt_m, plan.watch_alt, high)
+                                : high;
+      const double f = cfg_.descend_radius_m > 0
+                           ? std::clamp(dist / cfg_.descend_radius_m - 1.0, 0.0, 1.0)
+                           : 1.0;
+      want_alt = plan.watch_alt + f * (cruise - plan.watch_alt);
+      speed = std::min(cfg_.transit_speed_mps, 0.6 * dist + 0.2);
+    }
+  }
+  speed = std::min(speed, max_speed_mps);
+  const double dn = gn - drone.north_m, de = ge - drone.east_m;
+  const double dist = std::hypot(dn, de);
+  double vn = dist > 1e-6 ? speed * dn / dist : 0, ve = dist > 1e-6 ? speed * de / dist : 0;
+  // Off the line and low: climb before entering anyone's FID.
+  if (!on_line && drone.alt_m < want_alt - 1) {
+    const double ahead = 2.0;  // s
+    const double share = ClosestShare(roster, species, drone.north_m, drone.east_m, drone.alt_m);
+    const double share2 =
+        ClosestShare(roster, species, drone.north_m + vn * ahead, drone.east_m + ve * ahead,
+                     drone.alt_m + cfg_.vertical_speed_mps * ahead);
+    if (share2 < 1.0 && share2 < share) vn = ve = 0;
+  }
+  // Going in, the target's own FID share is the viewpoint's (checked when
+  // planned); every other animal still pushes the drone out.
+  PushOut(roster, species, drone, down ? plan.individual : -1, &vn, &ve, &want_alt);
+  const double vh = std::hypot(vn, ve);
+  if (vh > max_speed_mps) {
+    vn *= max_speed_mps / vh;
+    ve *= max_speed_mps / vh;
+  }
+  const double vmax = down || on_line
+                          ? std::max(cfg_.vertical_speed_mps, cfg_.pounce_speed_mps * std::sin(dep))
+                          : cfg_.vertical_speed_mps;
+  const double up = std::clamp(1.0 * (want_alt - drone.alt_m), -vmax, vmax);
+  Command c;
+  const double cy = std::cos(drone.yaw_rad), sy = std::sin(drone.yaw_rad);
+  c.forward = static_cast<float>(vn * cy + ve * sy);
+  c.lateral = static_cast<float>(-vn * sy + ve * cy);
+  c.vertical = static_cast<float>(-up);  // +down
+  const RosterEntry* a = roster.Find(plan.individual);
+  const double look =
+      a ? std::atan2(a->east_m - drone.east_m, a->north_m - drone.north_m) : plan.look_rad;
+  c.yaw_rate = static_cast<float>(1.2 * Wrap(look - drone.yaw_rad));
+  return c;
+}
+
 bool HerdPlanner::Arrived(const HerdPlan& plan, const DronePose& drone) const {
   return std::hypot(plan.north_m - drone.north_m, plan.east_m - drone.east_m) <=
              cfg_.arrive_radius_m &&
@@ -247,7 +446,8 @@ bool HerdPlanner::Arrived(const HerdPlan& plan, const DronePose& drone) const {
 
 Command HerdPlanner::Steer(const HerdPlan& plan, const HerdRoster& roster,
                            const SpeciesOfEntry& species, const DronePose& drone,
-                           double max_speed_mps) const {
+                           double max_speed_mps, bool go_in) const {
+  if (cfg_.pounce) return SteerPounce(plan, roster, species, drone, max_speed_mps, go_in);
   // The last stage_m run to the viewpoint is flown along the line of sight,
   // descending from the transit height, so the camera sees what the drone
   // comes down to; anywhere else it first flies high to the start of it.
@@ -278,19 +478,7 @@ Command HerdPlanner::Steer(const HerdPlan& plan, const HerdRoster& roster,
     if (share2 < 1.0 && share2 < share) vn = ve = 0;
   }
   // Inside an animal's FID: away from it and up, never down.
-  for (const RosterEntry& r : roster.entries()) {
-    if (!r.has_position) continue;
-    const SpeciesProfile& s = species(r);
-    const double fid = s.flight_initiation_m * cfg_.fid_margin;
-    const double d = DisturbanceDistance(r, s, drone.north_m, drone.east_m, drone.alt_m);
-    if (fid <= 0 || d >= fid * cfg_.min_fid_share) continue;
-    const double an = drone.north_m - r.north_m, ae = drone.east_m - r.east_m;
-    const double h = std::max(std::hypot(an, ae), 0.1);
-    const double push = cfg_.near_speed_mps * (1 - d / (fid * cfg_.min_fid_share)) * 2;
-    vn += push * an / h;
-    ve += push * ae / h;
-    want_alt = std::max(want_alt, drone.alt_m + 2);
-  }
+  PushOut(roster, species, drone, -1, &vn, &ve, &want_alt);
   // Never down while inside the share of a FID a viewpoint may have.
   if (share < cfg_.min_fid_share) want_alt = std::max(want_alt, drone.alt_m);
   const double vh = std::hypot(vn, ve);

@@ -23,6 +23,15 @@
 // view_offset_deg round either way (still inside the flank's tolerance). Positions are in the
 // roster's local frame (north, east metres).
 //
+// With pounce on, the drone does not wait at the viewpoint. It waits at the
+// plan's watch point: on the same line of sight, farther out and higher, the
+// lowest point of it where every animal's disturbance distance is at least
+// watch_share of its FID (at most the transit height). The camera sees the
+// animal from the viewpoint's bearing there, so its pose says whether the
+// flank is showing; only then does the drone go down the line of sight to
+// the viewpoint (pounce_speed_mps), take the burst and climb back. Waiting,
+// which is most of the time, happens outside every FID.
+//
 //   HerdPlanner p(HerdConfigFromConfig(cfg));
 //   std::optional<HerdPlan> plan = p.Plan(roster, species_of, drone, now);
 //   Command c = p.Steer(*plan, roster, species_of, drone, max_speed);
@@ -50,7 +59,7 @@ struct HerdConfig {
   double descend_radius_m = 10;     // start descending this far from the viewpoint
   double arrive_radius_m = 2.5;     // at the viewpoint within this (horizontal)
   double stage_m = 20;  // the last run to a viewpoint, along its line of sight, descending
-  double transit_speed_mps = 2.0;     // far from every animal
+  double transit_speed_mps = 3.0;     // far from every animal
   double near_speed_mps = 1.0;        // within slow_share x an animal's FID
   double slow_share = 1.1;            // (at the transit height no zebra is that close)
   double vertical_speed_mps = 1.0;    // climb and descent
@@ -71,6 +80,12 @@ struct HerdConfig {
   double view_offset_deg = 12;        // viewpoints also this far round either way (a safer spot)
   double max_overlap_frac = 0.15;     // opportunistic capture: overlap with another box at most
   bool round_any = true;  // at the viewpoint circle to the flank from any pose (else one class off)
+  bool pounce = true;     // wait at the watch point, go in when the flank shows
+  double watch_share = 1.1;       // watch point: every disturbance distance >= this x FID
+  double pounce_speed_mps = 3.0;  // down the line of sight to the viewpoint
+  double abort_s = 0.7;           // a pounce is called off when the flank is not seen this long
+  double pair_bonus = 1.0;        // extra gain of a flank whose mirror flank is in hand
+  double max_run_m = 15.0;        // going in on any animal seen showing a needed flank: this far
 };
 HerdConfig HerdConfigFromConfig(const Json& config);
 
@@ -83,6 +98,8 @@ struct HerdPlan {
   double offset_rad = 0;                      // off the broadside line (view_offset_deg)
   double gain = 0, cost_s = 0, risk = 0;
   int also_sees = 0;  // other needed flanks from there
+  // The watch point (pounce): on the line of sight, outside every FID.
+  double watch_n = 0, watch_e = 0, watch_alt = 0;
   double score() const { return cost_s > 0 ? gain / cost_s : 0; }
 };
 
@@ -121,10 +138,19 @@ class HerdPlanner {
   // between viewpoints, slower near animals, pushed up and away from any
   // animal whose disturbance distance is inside its FID, yawing toward the
   // animal. Horizontal speed at most max_speed_mps.
+  // With pounce on it flies to the watch point, and with `go_in` down the
+  // line of sight from there to the viewpoint at pounce_speed_mps.
   Command Steer(const HerdPlan& plan, const HerdRoster& roster, const SpeciesOfEntry& species,
-                const DronePose& drone, double max_speed_mps) const;
+                const DronePose& drone, double max_speed_mps, bool go_in = false) const;
   // True when the drone is at the viewpoint (horizontal and height).
   bool Arrived(const HerdPlan& plan, const DronePose& drone) const;
+  // True when the drone is at the watch point.
+  bool AtWatch(const HerdPlan& plan, const DronePose& drone) const;
+  // Sets plan.watch_*: the lowest point of the line of sight behind the
+  // viewpoint where ClosestShare >= watch_share (steps of 0.5 m), at most
+  // max(transit_alt_m, viewpoint height).
+  void SetWatch(HerdPlan* plan, const HerdRoster& roster, const SpeciesOfEntry& species,
+                double t) const;
   // True on the last stage_m run along the viewpoint's line of sight (or
   // at the viewpoint): the plan is kept while it stays possible.
   bool OnFinalRun(const HerdPlan& plan, const DronePose& drone) const;
@@ -142,6 +168,13 @@ class HerdPlanner {
   // The viewpoint of `flank` of `r` (north, east, alt and look bearing),
   // turned by `offset_rad` around the animal off the broadside line.
   HerdPlan Viewpoint(const RosterEntry& r, Pose flank, double offset_rad = 0) const;
+  // A pounce on what the camera shows now: the viewpoint of `flank` of `r`
+  // on the line of sight from the drone (bearing `look_rad`), its watch
+  // point where the drone is. nullopt when that viewpoint is closer than
+  // min_fid_share to any animal or more than max_run_m from the drone.
+  std::optional<HerdPlan> SeenNow(const RosterEntry& r, Pose flank, double look_rad,
+                                  const HerdRoster& roster, const SpeciesOfEntry& species,
+                                  const DronePose& drone, double t) const;
 
   // The camera's focal length and frame height (px): a tall animal's
   // viewpoint is moved out until it fills at most max_fill of the frame.
@@ -154,6 +187,16 @@ class HerdPlanner {
  private:
   // Metres the drone is short of the viewpoint along its line of sight.
   double Behind(const HerdPlan& plan, const DronePose& drone) const;
+  // True when the straight line from (n0, e0) to (n1, e1) at `alt` keeps
+  // ClosestShare >= watch_share (sampled every 2 m).
+  bool ClearPath(const HerdRoster& roster, const SpeciesOfEntry& species, double n0, double e0,
+                 double n1, double e1, double alt) const;
+  Command SteerPounce(const HerdPlan& plan, const HerdRoster& roster, const SpeciesOfEntry& species,
+                      const DronePose& drone, double max_speed_mps, bool go_in) const;
+  // Horizontal velocity plus climb that keeps clear of every animal but
+  // `except`: pushed away from and up out of any FID's min_fid_share.
+  void PushOut(const HerdRoster& roster, const SpeciesOfEntry& species, const DronePose& drone,
+               int except, double* vn, double* ve, double* want_alt) const;
   std::optional<HerdPlan> Score(HerdPlan p, const HerdRoster& roster, const SpeciesOfEntry& species,
                                 const NeededFlanks& needed, const DronePose& drone, double t) const;
   HerdConfig cfg_;

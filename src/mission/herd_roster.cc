@@ -153,6 +153,7 @@ void HerdRoster::Update(const TrackedScene& scene, double t) {
       r->track_ids.push_back(tr.id);
       by_track_[tr.id] = r->id;
     }
+    if (r->track_id != tr.id) fixes_[r->id].clear();  // a new track: its fixes start afresh
     r->track_id = tr.id;
     r->last_seen_t = t;
     if (height > 0) r->height_m = r->height_m > 0 ? 0.8 * r->height_m + 0.2 * height : height;
@@ -162,6 +163,23 @@ void HerdRoster::Update(const TrackedScene& scene, double t) {
       r->east_m += a * (e - r->east_m);
       LocalToGeo(origin_lat_, origin_lon_, r->north_m, r->east_m, &r->lat_deg, &r->lon_deg);
       r->uncertainty_m = fix->uncertainty_m;
+      std::deque<Fix>& fx = fixes_[r->id];
+      fx.push_back({t, n, e});
+      while (!fx.empty() && fx.front().t < t - 1.0) fx.pop_front();
+      if (fx.size() >= 8 && fx.back().t - fx.front().t >= 0.5) {
+        double mt = 0, mn = 0, me = 0;
+        for (const Fix& x : fx) mt += x.t, mn += x.n, me += x.e;
+        mt /= fx.size(), mn /= fx.size(), me /= fx.size();
+        double stt = 0, stn = 0, ste = 0;
+        for (const Fix& x : fx) {
+          stt += (x.t - mt) * (x.t - mt);
+          stn += (x.t - mt) * (x.n - mn);
+          ste += (x.t - mt) * (x.e - me);
+        }
+        r->ground_speed_mps = stt > 0 ? std::hypot(stn, ste) / stt : -1;
+      } else {
+        r->ground_speed_mps = -1;
+      }
       r->has_position = true;
       r->position_t = t;
     }

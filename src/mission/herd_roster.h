@@ -22,6 +22,7 @@
 #ifndef DOAC_MISSION_HERD_ROSTER_H_
 #define DOAC_MISSION_HERD_ROSTER_H_
 
+#include <deque>
 #include <map>
 #include <optional>
 #include <vector>
@@ -64,6 +65,9 @@ struct RosterEntry {
   double north_m = 0, east_m = 0;  // ground position, local frame of the first fix
   double lat_deg = 0, lon_deg = 0;
   double uncertainty_m = 0;
+  // Ground speed from its own ground fixes over about speed_window_s (so
+  // the drone's motion is not in it); negative until known.
+  double ground_speed_mps = -1;
   bool has_heading = false;
   double heading_rad = 0;  // 0 = north, clockwise
   double height_m = 0;     // apparent height (box height x range / focal), 0 unknown
@@ -127,6 +131,12 @@ class HerdRoster {
   PositionErrors errors_;
   std::vector<RosterEntry> entries_;
   std::map<int, int> by_track_;  // track id -> entry id
+  // Raw ground fixes of each entry's current track, the newest second of
+  // them: its ground speed is their least-squares slope.
+  struct Fix {
+    double t, n, e;
+  };
+  std::map<int, std::deque<Fix>> fixes_;
   bool has_origin_ = false;
   double origin_lat_ = 0, origin_lon_ = 0;
   int64_t version_ = 0;

@@ -20,10 +20,31 @@ OrbitController::OrbitController(const Json& config)
       guard_(guard_cfg_),
       dir_(cfg_.default_direction) {}
 
+double OrbitController::GuardSpeed(const Track& t) const {
+  const double image = scene_.SpeedBL(t);
+  // With the herd rostered, an animal flees only when it also moves on the
+  // ground: its own ground fixes do not move with the drone, so a fast
+  // flight past a standing herd trips nothing.
+  // A track too young for a ground speed is not judged yet (negative): its
+  // image velocity is not settled either.
+  const RosterEntry* r = herd_cfg_.enabled ? roster_.Find(roster_.IdOf(t.id)) : nullptr;
+  if (!r || !r->has_position) return image;
+  if (r->ground_speed_mps < 0) return -1;
+  const double len = scene_.SpeciesOf(t).body_length_m;
+  return len > 0 ? std::min(image, r->ground_speed_mps / len) : image;
+}
+
 GuardVerdict OrbitController::CheckGuard(double t, const Track* target) {
   const double speed =
-      target && scene_.Judged(*target, guard_cfg_.min_track_hits) ? scene_.SpeedBL(*target) : -1;
-  return guard_.Update(t, speed, scene_.GroupSpeeds(guard_cfg_.min_track_hits));
+      target && scene_.Judged(*target, guard_cfg_.min_track_hits) ? GuardSpeed(*target) : -1;
+  std::vector<double> group;
+  for (const Track& o : scene_.tracks()) {
+    if (!scene_.Judged(o, guard_cfg_.min_track_hits)) continue;
+    const double v = GuardSpeed(o);
+    if (v >= 0) group.push_back(v);
+  }
+  GuardVerdict gv = guard_.Update(t, speed, group);
+  return gv;
 }
 
 int OrbitController::Rid(const Track& t) const {
@@ -408,8 +429,7 @@ void OrbitController::HerdDecide(double t, const DronePose& dp, ControlOutput* o
       ++backoffs_;
       backoff_until_ = t + guard_cfg_.backoff_s;
       for (const Track& o : scene_.tracks()) {
-        if (scene_.Judged(o, guard_cfg_.min_track_hits) &&
-            scene_.SpeedBL(o) >= guard_cfg_.flee_bl_s) {
+        if (scene_.Judged(o, guard_cfg_.min_track_hits) && GuardSpeed(o) >= guard_cfg_.flee_bl_s) {
           roster_.CoolDown(roster_.IdOf(o.id), t);
         }
       }
@@ -451,22 +471,37 @@ void OrbitController::HerdDecide(double t, const DronePose& dp, ControlOutput* o
     given_up_[{plan_->individual, static_cast<int>(plan_->flank)}] = t;
     plan_.reset();
   }
+  if (!plan_) pouncing_ = false;
   if (!plan_ || t - plan_t_ >= herd_cfg_.replan_s) {
     // On the final run or at the viewpoint the plan's place is kept (the
     // animal turning a little is what waiting there is for); before that
     // it follows the animal's newest position and heading.
-    const bool committed = plan_ && (arrive_t_ >= 0 || planner_.OnFinalRun(*plan_, dp));
+    const bool committed =
+        plan_ && (herd_cfg_.pounce ? pouncing_ : arrive_t_ >= 0 || planner_.OnFinalRun(*plan_, dp));
     std::optional<HerdPlan> cur;
     if (plan_) {
       cur = committed ? planner_.Keep(*plan_, roster_, species, t)
                       : planner_.Rescore(*plan_, roster_, species, needed, dp, t);
     }
+    // Watching, a plan whose heading estimate jumped (a pose misread) stays
+    // while its place is still safe: the pose seen from there decides.
+    if (herd_cfg_.pounce && plan_ && !cur) {
+      cur = planner_.Keep(*plan_, roster_, species, t);
+    }
     if (plan_ && !cur && goals_.InBurst(plan_->individual)) cur = plan_;
     std::optional<HerdPlan> best;
     if (!committed || !cur) best = planner_.Plan(roster_, species, needed, dp, t);
+    // Near its watch point a plan is not traded for a slightly better one.
+    const bool near_watch = herd_cfg_.pounce && plan_ && cur &&
+                            std::hypot(cur->watch_n - dp.north_m, cur->watch_e - dp.east_m) <
+                                herd_cfg_.descend_radius_m;
+    if (near_watch && best && best->score() < 2 * herd_cfg_.switch_gain * cur->score())
+      best.reset();
     if (!cur || (best && !committed && best->score() > herd_cfg_.switch_gain * cur->score())) {
       if (!cur || best->individual != cur->individual || best->flank != cur->flank) {
         arrive_t_ = -1;
+        watch_t_ = -1;
+        pouncing_ = false;
       }
       cur = best;
     }
@@ -522,6 +557,10 @@ void OrbitController::HerdDecide(double t, const DronePose& dp, ControlOutput* o
     }
     return;
   }
+  if (herd_cfg_.pounce) {
+    PounceDecide(t, dp, tr, out);
+    return;
+  }
   out->cmd = planner_.Steer(*plan_, roster_, species, dp, cfg_.max_speed_mps);
   ControlOutput::Viewpoint vp;
   if (roster_.ToLatLon(plan_->north_m, plan_->east_m, &vp.lat_deg, &vp.lon_deg)) {
@@ -559,6 +598,97 @@ void OrbitController::HerdDecide(double t, const DronePose& dp, ControlOutput* o
   } else {
     out->state = MissionState::kOrient;
     out->note = "to viewpoint " + what + " (sees " + std::to_string(plan_->also_sees) + " more)";
+  }
+}
+
+bool OrbitController::ShowsFlank(const Track* tr, Pose flank) const {
+  const PoseFusion* f = tr && tr->updated() ? scene_.Fusion(tr->id) : nullptr;
+  return f && f->count() >= scene_.pose_config().min_obs && f->best() == flank &&
+         f->probs()[static_cast<int>(flank)] >= scene_.pose_config().gate;
+}
+
+void OrbitController::PounceDecide(double t, const DronePose& dp, const Track* tr,
+                                   ControlOutput* out) {
+  auto species = [this](const RosterEntry& r) -> const SpeciesProfile& {
+    return SpeciesOfEntry(r);
+  };
+  // Any animal in view showing a flank it needs, with a safe viewpoint a
+  // short run down its line of sight: go in on it now (what the camera
+  // shows is fresher than the heading any plan was made on).
+  if (!pouncing_ && !goals_.InBurst(plan_->individual) && herd_cfg_.max_run_m > 0) {
+    std::optional<HerdPlan> now;
+    const Track* now_tr = nullptr;
+    for (const Track& o : scene_.tracks()) {
+      if (!o.confirmed() || !o.updated()) continue;
+      const RosterEntry* r = roster_.Find(roster_.IdOf(o.id));
+      if (!r || r->state != RosterState::kAvailable || !r->has_position || !r->has_heading) {
+        continue;
+      }
+      for (Pose f : Needed(*r, t)) {
+        if (!ShowsFlank(&o, f)) continue;
+        const double look = dp.yaw_rad + scene_.Bearing(o);
+        std::optional<HerdPlan> p = planner_.SeenNow(*r, f, look, roster_, species, dp, t);
+        if (p && (!now || p->score() > now->score())) {
+          now = p;
+          now_tr = &o;
+        }
+      }
+    }
+    if (now) {
+      plan_ = now;
+      plan_t_ = t;
+      tr = now_tr;
+      target_ = tr->id;
+      roster_.SetTarget(plan_->individual);
+      watch_t_ = t;  // called off, it climbs back to where it saw the flank
+      pouncing_ = true;
+      pounce_t_ = flank_seen_t_ = t;
+    }
+  }
+  const std::string what = "#" + std::to_string(plan_->individual) + " " + PoseName(plan_->flank);
+  if (!pouncing_) {
+    if (watch_t_ < 0 && planner_.AtWatch(*plan_, dp)) watch_t_ = t;
+    if (watch_t_ >= 0 && tr && tr->updated()) target_seen_t_ = t;
+    const bool unseen = watch_t_ >= 0 && t - std::max(watch_t_, target_seen_t_) > herd_cfg_.sight_s;
+    if (watch_t_ >= 0 && (t - watch_t_ > herd_cfg_.dwell_s || unseen)) {
+      given_up_[{plan_->individual, static_cast<int>(plan_->flank)}] = t;
+      plan_.reset();
+      roster_.SetTarget(-1);
+      out->state = MissionState::kOrient;
+      out->note = "watched " + what + (unseen ? ": not in sight" : ": flank not shown");
+      return;
+    }
+    if (watch_t_ >= 0 && ShowsFlank(tr, plan_->flank)) {
+      pouncing_ = true;
+      pounce_t_ = flank_seen_t_ = t;
+    }
+  } else {
+    if (ShowsFlank(tr, plan_->flank) || goals_.InBurst(plan_->individual)) flank_seen_t_ = t;
+    if (t - flank_seen_t_ > herd_cfg_.abort_s || t - pounce_t_ > herd_cfg_.dwell_s) {
+      pouncing_ = false;  // the flank turned away: back up to the watch point
+      watch_t_ = t;
+    }
+  }
+  ControlOutput::Viewpoint vp;
+  if (roster_.ToLatLon(plan_->north_m, plan_->east_m, &vp.lat_deg, &vp.lon_deg)) {
+    vp.flank = plan_->flank;
+    vp.individual = plan_->individual;
+    out->viewpoint = vp;
+  }
+  out->cmd = planner_.Steer(*plan_, roster_, species, dp, cfg_.max_speed_mps, pouncing_);
+  if (pouncing_) {
+    out->state = MissionState::kApproach;
+    out->note = "going in for " + what;
+    // At the viewpoint: centred on the animal, framed, never lower.
+    if (planner_.Arrived(*plan_, dp) && tr && tr->updated()) {
+      out->cmd.yaw_rate = static_cast<float>(cfg_.yaw_gain * scene_.Bearing(*tr));
+      FrameVertically(scene_.ControlBox(*tr), scene_.Range(*tr), out);
+      if (out->cmd.vertical > 0 && dp.alt_m < plan_->alt_m - 0.5) out->cmd.vertical = 0;
+    }
+  } else {
+    out->state = MissionState::kOrient;
+    out->note = (watch_t_ >= 0 ? "watching " : "to watch point ") + what + " (sees " +
+                std::to_string(plan_->also_sees) + " more)";
   }
 }
 

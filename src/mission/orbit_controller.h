@@ -94,6 +94,9 @@ class OrbitController : public Controller {
 
   // The guard on this frame, `target` (may be null) and the judged group.
   GuardVerdict CheckGuard(double t, const Track* target);
+  // A track's speed for the guard (BL/s): in the image, and with the herd
+  // rostered no more than on the ground.
+  double GuardSpeed(const Track& t) const;
   // The roster's individual behind track `t` (capture goals are kept per
   // individual).
   int Rid(const Track& t) const;
@@ -108,6 +111,10 @@ class OrbitController : public Controller {
   // Share of `b` covered by other boxes of this frame.
   double Overlap(const Track& t) const;
   void CollectedFlank(int rid, const Track& t);
+  // True when `tr`'s fused pose shows `flank` (enough views, above the gate).
+  bool ShowsFlank(const Track* tr, Pose flank) const;
+  // The pounce part of HerdDecide once a plan is chosen.
+  void PounceDecide(double t, const DronePose& dp, const Track* tr, ControlOutput* out);
 
   OrbitConfig cfg_;
   HerdConfig herd_cfg_;
@@ -115,6 +122,10 @@ class OrbitController : public Controller {
   HerdPlanner planner_;
   std::optional<HerdPlan> plan_;
   double plan_t_ = -1e9, arrive_t_ = -1, target_seen_t_ = -1;
+  // Pounce (mission.herd.pounce): at the watch point since, going in, the
+  // plan's flank last seen.
+  double watch_t_ = -1, flank_seen_t_ = -1, pounce_t_ = -1;
+  bool pouncing_ = false;
   std::map<std::pair<int, int>, double> given_up_;  // (individual, flank) -> when
   bool guard_was_active_ = false;
   double backoff_until_ = -1;
