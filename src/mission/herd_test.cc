@@ -6,6 +6,7 @@
 #include "mission/herd_planner.h"
 #include "mission/herd_roster.h"
 #include "mission/orbit_controller.h"
+#include "mission/range_estimate.h"
 #include "mission/test_util.h"
 #include "mission/tracked_scene.h"
 
@@ -231,6 +232,129 @@ TEST(HerdPlanner, PrefersAViewpointThatSeesMoreNeededFlanks) {
   EXPECT_GT(plan->gain, alone->gain);
 }
 
+// The drone flies the planner's commands exactly (a drone that does what
+// it is told), dt seconds at a time.
+void Fly(const Command& c, double dt, DronePose* d) {
+  const double cy = std::cos(d->yaw_rad), sy = std::sin(d->yaw_rad);
+  d->north_m += dt * (c.forward * cy - c.lateral * sy);
+  d->east_m += dt * (c.forward * sy + c.lateral * cy);
+  d->alt_m -= dt * c.vertical;
+  d->yaw_rad += dt * std::clamp(c.yaw_rate, -0.5f, 0.5f);
+}
+
+TEST(HerdPlanner, WaitsOutsideEveryFidAndGoesInDownTheLineOfSightOnlyWhenTold) {
+  Herd h;
+  h.zebra.flight_initiation_m = 25;  // the simulator's zebra: a viewpoint is inside it
+  HerdConfig cfg;                    // pounce on by default
+  ASSERT_TRUE(cfg.pounce);
+  HerdPlanner p(cfg);
+  DronePose d{60, 0, 20, M_PI};  // north of the herd, high
+  const std::optional<HerdPlan> plan = p.Plan(h.roster, h.species(), h.needed(), d, 0);
+  ASSERT_TRUE(plan);
+  // The watch point: on the viewpoint's line of sight, behind and above it,
+  // outside every FID by watch_share; the viewpoint itself is inside it.
+  const double un = std::cos(plan->look_rad), ue = std::sin(plan->look_rad);
+  const double bn = plan->north_m - plan->watch_n, be = plan->east_m - plan->watch_e;
+  EXPECT_GT(bn * un + be * ue, 1.0);               // behind the viewpoint
+  EXPECT_LT(std::fabs(-bn * ue + be * un), 1e-6);  // on its line
+  EXPECT_GT(plan->watch_alt, plan->alt_m);
+  EXPECT_GE(p.ClosestShare(h.roster, h.species(), plan->watch_n, plan->watch_e, plan->watch_alt),
+            cfg.watch_share - 1e-9);
+  EXPECT_LT(p.ClosestShare(h.roster, h.species(), plan->north_m, plan->east_m, plan->alt_m),
+            cfg.watch_share);
+  // Not told to go in: it flies to the watch point and stays there, never
+  // inside any FID.
+  double worst = 1e9;
+  bool watching = false;
+  for (int i = 0; i < 3000 && !watching; ++i) {
+    Fly(p.Steer(*plan, h.roster, h.species(), d, 3.0, false), 0.1, &d);
+    worst = std::min(worst, p.ClosestShare(h.roster, h.species(), d.north_m, d.east_m, d.alt_m));
+    watching = p.AtWatch(*plan, d);
+  }
+  ASSERT_TRUE(watching);
+  EXPECT_GE(worst, 1.0);
+  for (int i = 0; i < 100; ++i) Fly(p.Steer(*plan, h.roster, h.species(), d, 3.0, false), 0.1, &d);
+  EXPECT_TRUE(p.AtWatch(*plan, d));
+  EXPECT_FALSE(p.Arrived(*plan, d));
+  // Told to go in: down the line of sight to the viewpoint, quickly.
+  double off_line = 0;
+  int steps = 0;
+  for (; steps < 600 && !p.Arrived(*plan, d); ++steps) {
+    Fly(p.Steer(*plan, h.roster, h.species(), d, 3.0, true), 0.1, &d);
+    const double rn = d.north_m - plan->north_m, re = d.east_m - plan->east_m;
+    off_line = std::max(off_line, std::fabs(-rn * ue + re * un));
+  }
+  EXPECT_TRUE(p.Arrived(*plan, d));
+  EXPECT_LT(steps * 0.1, 10.0);
+  EXPECT_LT(off_line, 1.0);
+  // Called off: back up the line to the watch point.
+  for (int i = 0; i < 300 && !p.AtWatch(*plan, d); ++i) {
+    Fly(p.Steer(*plan, h.roster, h.species(), d, 3.0, false), 0.1, &d);
+  }
+  EXPECT_TRUE(p.AtWatch(*plan, d));
+}
+
+TEST(HerdPlanner, APairCompletingFlankIsWorthMore) {
+  Herd h;
+  HerdPlanner p(HerdConfig{});
+  const DronePose d{60, 0, 20, M_PI};
+  const HerdPlan one{1, Pose::kLeft};
+  const std::optional<HerdPlan> before = p.Rescore(one, h.roster, h.species(), h.needed(), d, 0);
+  ASSERT_TRUE(before);
+  h.roster.Captured(1, Pose::kRight, 0.9, 0);
+  const std::optional<HerdPlan> after = p.Rescore(one, h.roster, h.species(), h.needed(), d, 0);
+  ASSERT_TRUE(after);
+  EXPECT_NEAR(after->gain, (1 + HerdConfig{}.pair_bonus) * before->gain, 1e-9);
+}
+
+// Where a standing animal's box is in the frame of a drone `alt` m up,
+// north of it by `dn` and west of it by `de` (camera north, pitched down 30
+// degrees, the test config's camera).
+Box StandingBox(double dn, double de, double alt, double f) {
+  const double p = 30 * M_PI / 180;
+  const double z = dn * std::cos(p) + alt * std::sin(p);
+  const double feet_y = 1080 + f * (-dn * std::sin(p) + alt * std::cos(p)) / z;
+  const double cx = 1920 + f * de / z;
+  const double w = f * 2.5 / z, h = f * 1.4 / z;
+  return Box{static_cast<float>(cx - w / 2), static_cast<float>(feet_y - h),
+             static_cast<float>(cx + w / 2), static_cast<float>(feet_y)};
+}
+
+TEST(HerdBackOff, AFastFlightPastAStandingHerdTripsNothing) {
+  // Recorded-video style: no ego-motion compensation, so in the image the
+  // zebras sweep across the frame at more than 1 body length per second.
+  // On the ground (the roster's own fixes) they stand still.
+  const Json cfg = ParseConfigText("mission: {ego_motion: none}", "test");
+  OrbitController c(cfg);
+  const double f = FrameFocalPx(CameraFromConfig(cfg), 3840);
+  const std::vector<double> east = {-4, 0, 4};  // the zebras, 30 m north of the track
+  const double v = 3.0;                         // the drone flies east
+  int backoffs = 0;
+  double fastest_bl_s = 0;
+  std::vector<float> prev_cx(3, 0);
+  for (int64_t i = 1; i <= 90; ++i) {
+    const double t = (i - 1) / 30.0, e = -3 + v * t;
+    std::vector<Detection> dets;
+    for (size_t k = 0; k < east.size(); ++k) {
+      const Box b = StandingBox(30, east[k] - e, 12, f);
+      if (i > 1)
+        fastest_bl_s = std::max(fastest_bl_s, std::fabs(b.cx() - prev_cx[k]) * 30.0 / b.w());
+      prev_cx[k] = b.cx();
+      dets.push_back(Det(b, Pose::kFront));
+    }
+    FrameInput fr = Frame(i, dets);
+    Telemetry tel = StillDrone(fr.t);
+    tel.east_m = e;
+    tel.ve = v;
+    tel.lon_deg = 36.90 + e / (111320.0 * std::cos(0.29 * M_PI / 180));
+    fr.telemetry = tel;
+    backoffs += c.Step(fr).backoff ? 1 : 0;
+  }
+  ASSERT_GT(fastest_bl_s, 1.0);  // what the image alone says
+  EXPECT_EQ(backoffs, 0);
+  for (const RosterEntry& r : c.roster().entries()) EXPECT_LT(r.ground_speed_mps, 1.0);
+}
+
 TEST(HerdBackOff, ClimbsRetreatsAndRestsTheAnimalsWhenTracksStartFleeing) {
   // The drone reports standing still: image motion is the animals' own.
   OrbitController c(ParseConfigText("mission: {ego_motion: telemetry}", "test"));
@@ -282,8 +406,8 @@ TEST(HerdPlanner, ATallAnimalIsViewedFromFarther) {
   zebra.height_m = 1.5;
   giraffe.height_m = 5.0;
   for (RosterEntry* r : {&zebra, &giraffe}) r->has_position = r->has_heading = true;
-  const double z0 = std::hypot(p.Viewpoint(zebra, Pose::kLeft).north_m,
-                               p.Viewpoint(zebra, Pose::kLeft).east_m);
+  const double z0 =
+      std::hypot(p.Viewpoint(zebra, Pose::kLeft).north_m, p.Viewpoint(zebra, Pose::kLeft).east_m);
   p.SetCamera(7166, 2160);  // 30-degree zoom on a 4K frame
   const HerdPlan z = p.Viewpoint(zebra, Pose::kLeft), g = p.Viewpoint(giraffe, Pose::kLeft);
   EXPECT_NEAR(std::hypot(z.north_m, z.east_m), z0, 1e-9);  // a zebra fits at 20 m
