@@ -24,6 +24,8 @@
 #include "run/fly.h"
 #include "ui/mission_view.h"
 #include "vehicle/takeoff.h"
+#include "vehicle/wildbridge_vehicle.h"
+#include "wildbridge/guardian.h"
 
 namespace doac::app {
 namespace {
@@ -75,7 +77,33 @@ void Run(Args a) {
     std::fflush(stderr);
   }
   a.fly.customize = [&view](Vehicle*, MissionLoopOptions* lo) { view.Attach(lo); };
-  const FlySummary s = RunFly(a.fly);
+  // WildBridge never times out a stick: a guardian process zeroes them when
+  // this one ends, however it ends (wildbridge/guardian.h).
+  std::unique_ptr<wildbridge::GuardianProcess> guardian;
+  if (a.fly.vehicle_url.rfind("wildbridge:", 0) == 0) {
+    const WildbridgeVehicleConfig wc = WildbridgeVehicleFromConfig(cfg);
+    const wildbridge::Address app = ResolveWildbridgeUrl(a.fly.vehicle_url, wc);
+    a.fly.vehicle_url = "wildbridge:" + app.host + ":" + std::to_string(app.port);
+    std::vector<std::string> argv = {
+        "/proc/self/exe", "wildbridge-guardian",
+        "--host",         app.host,
+        "--port",         std::to_string(app.port),
+        "--action",       wildbridge::SafeActionName(wc.guardian_action),
+        "--timeout",      std::to_string(wc.http_timeout_s)};
+    if (!wc.safety_token.empty()) {
+      argv.push_back("--token");
+      argv.push_back(wc.safety_token);
+    }
+    guardian = std::make_unique<wildbridge::GuardianProcess>(argv);
+  }
+  FlySummary s;
+  try {
+    s = RunFly(a.fly);
+  } catch (...) {
+    if (guardian) guardian->Release();  // doac's own end: the vehicle left the sticks at zero
+    throw;
+  }
+  if (guardian) guardian->Release();
   std::printf("fly: %s after %.1f s: %lld frames in, %lld processed, %lld dropped, %d captures\n",
               s.end_reason.c_str(), s.seconds, static_cast<long long>(s.frames_in),
               static_cast<long long>(s.frames_processed), static_cast<long long>(s.frames_dropped),
@@ -99,7 +127,8 @@ void Setup(CLI::App& app) {
   auto a = std::make_shared<Args>();
   auto* sub = app.add_subcommand("fly", "Fly a live mission: video in, MAVLink/sim commands out");
   sub->add_option("--vehicle", a->fly.vehicle_url,
-                  "sim | mavlink:udp://HOST:PORT | mavlink:udp://:PORT | anafi:HOST[:PORT]")
+                  "sim | mavlink:udp://HOST:PORT | mavlink:udp://:PORT | anafi:HOST[:PORT] | "
+                  "wildbridge:HOST[:PORT] | wildbridge:auto")
       ->required();
   sub->add_option("--video", a->fly.video, "rtsp://..., camera index, or a video file")->required();
   AddPerceptionFlags(sub, &a->fly.perception, /*require_detector=*/true);

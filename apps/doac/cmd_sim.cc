@@ -26,6 +26,7 @@
 #include "eval/sim_mission.h"
 #include "eval/sitl.h"
 #include "eval/sitl_chaos.h"
+#include "eval/wildbridge_mission.h"
 #include "sim/scenario.h"
 #include "ui/mission_view.h"
 
@@ -86,11 +87,14 @@ SimEpisodeResult FlyShown(const SimArgs& a, SimEpisodeSpec spec,
 }
 
 void Run(const SimArgs& a) {
-  const bool mavlink = a.link == "mavlink", arsdk = a.link == "arsdk";
+  const bool wildbridge = a.link == "wildbridge";
+  const bool mavlink = a.link == "mavlink", arsdk = a.link == "arsdk" || wildbridge;
   if (!mavlink && !arsdk && a.link != "inproc")
-    throw Error("--link " + a.link + ": expected inproc, mavlink or arsdk");
-  // Over a real link (MAVLink, or ARSDK as a Parrot Anafi): one episode at a time.
+    throw Error("--link " + a.link + ": expected inproc, mavlink, arsdk or wildbridge");
+  // Over a real link (MAVLink, ARSDK as a Parrot Anafi, WildBridge as a DJI
+  // drone): one episode at a time.
   auto linked = [&](const SimEpisodeSpec& spec) {
+    if (wildbridge) return RunWildbridgeMission(spec);
     return arsdk ? RunArsdkMission(spec) : RunSitlMission(spec);
   };
   auto fly = [&](const SimEpisodeSpec& spec) {
@@ -303,7 +307,10 @@ void Setup(CLI::App& app) {
   sub->add_flag("--compare", a->compare, "run hover, track, paper and orbit on the same seeds");
   sub->add_option("--duration", a->duration, "flight seconds per episode (sim.duration_s)")
       ->check(Within(0.001, 86400));
-  sub->add_option("--link", a->link, "inproc (default), mavlink or arsdk (as a Parrot Anafi)")
+  sub->add_option(
+         "--link", a->link,
+         "inproc (default), mavlink, arsdk (as a Parrot Anafi) or wildbridge (as a DJI drone "
+         "through the WildBridge app)")
       ->capture_default_str();
   sub->add_flag("--no-outputs", a->no_outputs, "headless: metrics only, no files");
   sub->add_option("--ui", a->ui,

@@ -6,6 +6,9 @@
 //   doac sim-vehicle --mavlink udp://127.0.0.1:14550       # talk to QGroundControl
 //   doac sim-vehicle --arsdk :44444                         # a Parrot Anafi (doac fly
 //                                                          #   --vehicle anafi:127.0.0.1)
+//   doac sim-vehicle --wildbridge 127.0.0.1:8080           # a DJI drone through the WildBridge
+//                                                          #   app (doac fly --vehicle
+//                                                          #   wildbridge:127.0.0.1)
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -23,6 +26,8 @@
 #include "sim/world.h"
 #include "simlink/sim_anafi.h"
 #include "simlink/sim_autopilot.h"
+#include "simlink/sim_wildbridge.h"
+#include "wildbridge/net.h"
 
 namespace doac::app {
 namespace {
@@ -42,6 +47,12 @@ struct Args {
   double telemetry_hz = 20;
   double duration_s = 0;  // 0: until SIGINT / SIGTERM
   bool on_ground = false;
+  std::string wildbridge;  // HOST:PORT of the app's HTTP port
+  int telemetry_port = 8081;
+  int discovery_port = 30000;
+  std::string app_build = "may2026";
+  std::string drone_name = "drone_1";
+  std::string stick_log;
 };
 
 // The world the simulated vehicle flies: scenario, configuration, overrides.
@@ -99,7 +110,52 @@ void RunArsdk(const Args& a) {
                static_cast<unsigned long long>(ls.given_up));
 }
 
+// The simulator as the WildBridge app on a DJI remote controller.
+void RunWildbridge(const Args& a) {
+  const wildbridge::Address hp =
+      wildbridge::ParseAddress(a.wildbridge, 8080, "--wildbridge " + a.wildbridge);
+  SimWildbridgeConfig sc;
+  if (!wildbridge::ParseAppBuild(a.app_build, &sc.build)) {
+    throw Error("--app-build " + a.app_build + ": expected jan2026, may2026 or safety");
+  }
+  if (a.drone_name.empty() || a.drone_name.find_first_of("\"\\\n") != std::string::npos) {
+    throw Error("--drone-name: must be non-empty, without quotes, backslashes or newlines");
+  }
+  sim::World world(WorldFromArgs(a), a.seed);
+  sc.bind_host = hp.host == "0.0.0.0" ? "" : hp.host;
+  sc.http_port = hp.port;
+  sc.telemetry_port = a.telemetry_port;
+  sc.discovery_port = a.discovery_port;
+  sc.start_on_ground = a.on_ground;
+  sc.drone_name = a.drone_name;
+  sc.stick_log = a.stick_log;
+  // The aircraft flies the stick scale doac's configuration gives it.
+  Json base = a.config.empty() ? Json::object() : LoadConfigFile(a.config);
+  for (const auto& s : a.sets) ApplyOverride(&base, s);
+  const Json& v = GetSection(GetSection(base, "vehicle", ""), "wildbridge", "vehicle");
+  sc.stick_scale.horizontal_mps =
+      GetNumber(v, "stick_horizontal_mps", sc.stick_scale.horizontal_mps, "vehicle.wildbridge");
+  sc.stick_scale.vertical_mps =
+      GetNumber(v, "stick_vertical_mps", sc.stick_scale.vertical_mps, "vehicle.wildbridge");
+  sc.stick_scale.yaw_rate_dps =
+      GetNumber(v, "stick_yaw_rate_dps", sc.stick_scale.yaw_rate_dps, "vehicle.wildbridge");
+  SimWildbridge app(&world, sc);
+  std::fprintf(stderr,
+               "sim-vehicle: WildBridge app (build %s), scenario %s, %zu animals, HTTP port %d, "
+               "telemetry port %d, discovery port %d\n",
+               wildbridge::AppBuildName(sc.build), a.scenario.c_str(), world.animals().size(),
+               app.http_port(), app.telemetry_port(), app.discovery_port());
+  std::fflush(stderr);
+  Serve(app, world, a.duration_s);
+  std::fprintf(stderr,
+               "sim-vehicle: %.1f s, %llu requests, %llu sticks, %llu telemetry lines, mode %s\n",
+               world.t(), static_cast<unsigned long long>(app.requests()),
+               static_cast<unsigned long long>(app.sticks_received()),
+               static_cast<unsigned long long>(app.lines_sent()), app.flight_mode().c_str());
+}
+
 void Run(const Args& a) {
+  if (!a.wildbridge.empty()) return RunWildbridge(a);
   if (!a.arsdk.empty()) return RunArsdk(a);
   if (a.url.rfind("udp://", 0) != 0) {
     throw Error("--mavlink " + a.url + ": expected udp://HOST:PORT or udp://:PORT");
@@ -121,12 +177,35 @@ void Run(const Args& a) {
 void Setup(CLI::App& app) {
   auto a = std::make_shared<Args>();
   auto* sub = app.add_subcommand(
-      "sim-vehicle", "Run the simulator as a MAVLink vehicle over UDP, or as an ARSDK Anafi");
+      "sim-vehicle",
+      "Run the simulator as a MAVLink vehicle over UDP, an ARSDK Anafi or a DJI drone "
+      "through WildBridge");
   auto* mav = sub->add_option("--mavlink", a->url,
                               "udp://:PORT (listen) or udp://HOST:PORT (send to a GCS)");
   auto* ars = sub->add_option("--arsdk", a->arsdk,
                               "HOST:PORT: answer ARSDK discovery there, as an Anafi (:44444)");
   mav->excludes(ars);
+  auto* wbo = sub->add_option("--wildbridge", a->wildbridge,
+                              "HOST:PORT: serve the WildBridge app's HTTP there, as a DJI drone "
+                              "(the app's 127.0.0.1:8080; port 0: any free)");
+  wbo->excludes(mav);
+  wbo->excludes(ars);
+  sub->add_option("--telemetry-port", a->telemetry_port,
+                  "with --wildbridge: TCP telemetry port (0: any free)")
+      ->capture_default_str()
+      ->check(Within(0, 65535));
+  sub->add_option("--discovery-port", a->discovery_port,
+                  "with --wildbridge: UDP discovery port (0: any free, -1: none)")
+      ->capture_default_str()
+      ->check(Within(-1, 65535));
+  sub->add_option("--app-build", a->app_build,
+                  "with --wildbridge: the app build to behave as: jan2026, may2026 or safety")
+      ->capture_default_str();
+  sub->add_option("--drone-name", a->drone_name, "with --wildbridge: the app's drone name")
+      ->capture_default_str();
+  sub->add_option("--stick-log", a->stick_log,
+                  "with --wildbridge: write every virtual stick received (monotonic time, 4 "
+                  "axes) to this file");
   sub->add_option("--c2d-port", a->c2d_port, "with --arsdk: UDP port for commands (0: any free)")
       ->capture_default_str()
       ->check(Within(0, 65535));
@@ -143,7 +222,9 @@ void Setup(CLI::App& app) {
       ->check(Within(0, 1e7));
   sub->add_flag("--on-ground", a->on_ground, "start landed and disarmed (default: hovering)");
   sub->callback([a] {
-    if (a->url.empty() && a->arsdk.empty()) throw Error("sim-vehicle: give --mavlink or --arsdk");
+    if (a->url.empty() && a->arsdk.empty() && a->wildbridge.empty()) {
+      throw Error("sim-vehicle: give --mavlink, --arsdk or --wildbridge");
+    }
     Run(*a);
   });
 }

@@ -563,6 +563,47 @@ Schema Build() {
   key(Int("vehicle.anafi.max_retries", 5, In(0, 1000), "",
           "resends before giving a frame up (the emergency buffer: forever)"));
 
+  sec("vehicle.wildbridge",
+      "A DJI drone through the WildBridge app on its remote controller (doac fly --vehicle "
+      "wildbridge:HOST; docs/flight.md). Its link timeout is safety.heartbeat_timeout_s, its "
+      "camera mount (until telemetry has the gimbal) vehicle.gimbal_pitch_deg.");
+  key(Int("vehicle.wildbridge.telemetry_port", 0, In(0, 65535), "",
+          "the app's telemetry TCP port (0: the one GET /config names, 8081)"));
+  key(Num("vehicle.wildbridge.stick_hz", 20, In(5, 50), "Hz", "virtual-stick stream rate"));
+  key(Num("vehicle.wildbridge.stick_horizontal_mps", 5, Above(0, 30), kMps,
+          "forward / lateral speed the aircraft flies at full stick (its speed level)"));
+  key(Num("vehicle.wildbridge.stick_vertical_mps", 3, Above(0, 10), kMps,
+          "climb / descent rate at full throttle stick"));
+  key(Num("vehicle.wildbridge.stick_yaw_rate_dps", 60, Above(0, 360), "deg/s",
+          "yaw rate at full yaw stick"));
+  key(Num("vehicle.wildbridge.stick_limit", 1.0, Above(0, 1), "",
+          "|stick| is clamped to this (the app's own Python client uses 0.3)"));
+  key(Num("vehicle.wildbridge.setpoint_timeout_s", 0.5, Above(0, 10), kS,
+          "older setpoints become a zero stick"));
+  key(Num("vehicle.wildbridge.http_timeout_s", 1.0, Above(0, 30), kS,
+          "one command: connect, send, reply"));
+  key(Num("vehicle.wildbridge.connect_timeout_s", 5, Above(0, 300), kS,
+          "probe, and waiting for telemetry with a position"));
+  key(Num("vehicle.wildbridge.takeoff_timeout_s", 30, Above(0, 600), kS,
+          "/send/takeoff until airborne above takeoff_done_alt_m"));
+  key(Num("vehicle.wildbridge.command_timeout_s", 5, Above(0, 300), kS,
+          "land / RTH / virtual stick until telemetry shows it (a reply proves nothing)"));
+  key(Num("vehicle.wildbridge.takeoff_done_alt_m", 1.0, Above(0, 20), kM,
+          "the app's auto take-off is done above this height (DJI hovers about 1.2 m up)"));
+  key(Int("vehicle.wildbridge.max_line_bytes", 1048576, In(1024, 1 << 30), "bytes",
+          "a longer telemetry line is refused and its bytes dropped"));
+  key(Str("vehicle.wildbridge.safety_token", "", {},
+          "X-Safety-Token sent with every command (newer app builds; empty: none, doac is the "
+          "pilot computer)"));
+  key(Str("vehicle.wildbridge.guardian_action", "hover", {"hover", "return"},
+          "what the stick guardian does after zeroing the sticks when doac dies"));
+  key(Int("vehicle.wildbridge.discovery_port", 30000, In(1, 65535), "",
+          "UDP port of the app's discovery (wildbridge:auto)"));
+  key(Str("vehicle.wildbridge.discovery_target", "255.255.255.255", {},
+          "where wildbridge:auto sends DISCOVER_WILDBRIDGE (a broadcast address or one host)"));
+  key(Num("vehicle.wildbridge.discovery_timeout_s", 3, Above(0, 60), kS,
+          "wildbridge:auto waits this long for an answer"));
+
   sec("sim",
       "Closed-loop simulator (doac sim, sim-vehicle, fly --vehicle sim; "
       "docs/simulator.md). Scenarios overlay this section.");

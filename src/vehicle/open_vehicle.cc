@@ -7,6 +7,7 @@
 #include "vehicle/mavlink_vehicle.h"
 #include "vehicle/vehicle.h"
 #include "vehicle/vehicle_registry.h"
+#include "vehicle/wildbridge_vehicle.h"
 
 namespace doac {
 namespace {
@@ -48,8 +49,10 @@ std::unique_ptr<Vehicle> OpenVehicle(const std::string& url, const Json& config)
     return std::make_unique<MavlinkVehicle>(udp, MavlinkVehicleFromConfig(config));
   }
   if (url.rfind("anafi:", 0) == 0) return OpenAnafiVehicle(url, config);
+  if (url.rfind("wildbridge:", 0) == 0) return OpenWildbridgeVehicle(url, config);
   throw Error("--vehicle " + url +
-              ": expected sim, mavlink:udp://HOST:PORT, mavlink:udp://:PORT or anafi:HOST[:PORT]");
+              ": expected sim, mavlink:udp://HOST:PORT, mavlink:udp://:PORT, anafi:HOST[:PORT], "
+              "wildbridge:HOST[:PORT] or wildbridge:auto");
 }
 
 }  // namespace doac

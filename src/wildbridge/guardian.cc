@@ -38,18 +38,19 @@ GuardianReport RunGuardian(const GuardianConfig& cfg, int fd) {
     pending.append(buf, static_cast<size_t>(n));
     if (pending.find("bye\n") != std::string::npos) {
       rep.released = true;
-      return rep;
+      break;
     }
     if (pending.size() > 4096) pending.erase(0, pending.size() - 8);
   }
   rep.eof_s = Monotonic();
-  rep.acted = true;
+  rep.acted = !rep.released;
   Client app(cfg.client);
   for (int i = 0; i < std::max(1, cfg.zero_repeats); ++i) {
     const CommandResult r = app.Stick(Sticks{});
     if (rep.zero_sent_s < 0 && r.ok()) rep.zero_sent_s = Monotonic();
     rep.result += std::string("stick 0: ") + r.CodeName() + "\n";
   }
+  if (rep.released) return rep;  // a clean end: doac chose the aircraft's state itself
   const RouteTable& routes = app.routes();
   const CommandResult r =
       cfg.action == SafeAction::kReturn ? app.Post(routes.rth) : app.Post(routes.abort_mission);

@@ -4,8 +4,9 @@
 // small second process that holds the read end of a pipe from doac: when
 // doac ends in any way (kill -9 included) the pipe reads EOF, and the
 // guardian sends zero sticks and the configured safe action before it exits.
-// A clean end says "bye" first, and the guardian exits without acting (doac
-// has already left the aircraft hovering, landing or returning).
+// A clean end says "bye" first: the guardian then sends the zero sticks only
+// (doac has already left the aircraft hovering, landing or returning, and a
+// return home must not cut into a landing).
 //
 //   GuardianProcess g({"/proc/self/exe", "wildbridge-guardian", "--host", h, ...});
 //   ... fly ...
@@ -38,15 +39,15 @@ struct GuardianConfig {
 
 // What the guardian did.
 struct GuardianReport {
-  bool released = false;  // "bye" came: nothing was sent
-  bool acted = false;
+  bool released = false;    // "bye" came: only the zero sticks were sent
+  bool acted = false;       // EOF without "bye": zero sticks and the safe action
   double eof_s = -1;        // Monotonic() when the pipe read EOF
   double zero_sent_s = -1;  // when the first zero stick was answered
   std::string result;       // one line per command sent
 };
 
-// Reads `fd` until EOF or a line "bye". On EOF without "bye" it sends the
-// zero sticks and the safe action (each bounded by the client's timeout).
+// Reads `fd` until EOF or a line "bye", then sends the zero sticks and, on
+// EOF without "bye", the safe action (each bounded by the client's timeout).
 GuardianReport RunGuardian(const GuardianConfig& cfg, int fd);
 
 // Starts `argv` (argv[0]: the program) with the read end of a new pipe as
@@ -61,7 +62,8 @@ class GuardianProcess {
   GuardianProcess(const GuardianProcess&) = delete;
   GuardianProcess& operator=(const GuardianProcess&) = delete;
 
-  // The clean end: "bye", then the pipe closes; waits for the guardian.
+  // The clean end: "bye" (the guardian zeroes the sticks, no safe action),
+  // then the pipe closes; waits for the guardian.
   void Release();
   pid_t pid() const { return pid_; }
 

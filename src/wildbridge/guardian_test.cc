@@ -36,7 +36,7 @@ TEST(RunGuardian, EofSendsZeroSticksThenTheSafeAction) {
   EXPECT_EQ(reqs[3].uri, "/send/RTH");
 }
 
-TEST(RunGuardian, ByeMeansACleanEndAndNothingIsSent) {
+TEST(RunGuardian, ByeMeansACleanEndOnlyZeroSticksAreSent) {
   testing::TestServer app([](const AppRequest&) { return AppReply("x"); });
   GuardianConfig cfg;
   cfg.client.host = "127.0.0.1";
@@ -49,7 +49,9 @@ TEST(RunGuardian, ByeMeansACleanEndAndNothingIsSent) {
   ::close(p[0]);
   EXPECT_TRUE(rep.released);
   EXPECT_FALSE(rep.acted);
-  EXPECT_TRUE(app.requests().empty());
+  const auto reqs = app.requests();
+  ASSERT_EQ(reqs.size(), 3u);  // zero sticks, no abort or RTH
+  for (const auto& q : reqs) EXPECT_EQ(q.uri, "/send/stick");
 }
 
 TEST(RunGuardian, HoverIsAbortMission) {
