@@ -171,6 +171,10 @@ void SimWildbridge::AcceptHttp() {
 
 void SimWildbridge::Worker() {
   while (!stop_) {
+    if (!answering_) {  // a starved or hung app: connections wait, unread
+      wb::WaitReadable(-1, 20);
+      continue;
+    }
     int c = -1;
     {
       std::unique_lock<std::mutex> lock(q_mu_);
@@ -192,7 +196,6 @@ void SimWildbridge::Worker() {
       continue;
     }
     ++requests_;
-    while (!answering_ && !stop_) wb::WaitReadable(-1, 20);  // a hung app: no reply
     if (!stop_) {
       const std::string body = Handle(req.method, req.uri, req.body, req.has_token, req.token);
       wb::SendAll(c, wb::AppReply(body), wb::Monotonic() + 5);

@@ -109,7 +109,8 @@ class SimWildbridge {
   void set_frozen(bool on);
   // `{}` lines (no aircraft) while false.
   void set_aircraft_connected(bool on);
-  // While false, HTTP workers take requests and never answer.
+  // While false, no HTTP worker takes a connection: they are accepted and
+  // wait unread (the app's 10 workers starved or hung).
   void set_http_answering(bool on);
   // Closes every telemetry connection and, while false, every new one.
   void set_telemetry_accepting(bool on);

@@ -78,8 +78,9 @@ WildbridgePlant::WildbridgePlant(const sim::WorldConfig& cfg, uint64_t seed,
     if (why.empty()) why = ok.ToString();
     throw Error("wildbridge: the simulated app did not hand over control: " + why);
   }
+  WildbridgeVehicle* v = wb_.get();
   vehicle_ = std::make_unique<LockstepVehicle>(
-      wb_.get(), [app] { return app->sticks_received(); }, serve);
+      v, [v] { return v->setpoints_delivered(); }, serve);
   next_wall_ = MonotonicSeconds();
 }
 
@@ -95,7 +96,7 @@ Vehicle& WildbridgePlant::vehicle() { return *vehicle_; }
 void WildbridgePlant::Advance(double dt) {
   uint64_t before = 0;
   if (vehicle_->TakePending(&before)) {
-    WaitBriefly([&] { return app_->sticks_received() > before; }, 0.1);
+    WaitBriefly([&] { return wb_->setpoints_delivered() > before; }, 0.1);
   }
   app_->Step(dt);
   const uint64_t built = app_->lines_built();

@@ -147,7 +147,7 @@ wb::Sticks WildbridgeVehicle::StickNow(double now) {
   return s;
 }
 
-void WildbridgeVehicle::SendStick(const wb::Sticks& s) {
+bool WildbridgeVehicle::SendStick(const wb::Sticks& s) {
   std::lock_guard<std::mutex> tx(tx_mu_);
   const wb::CommandResult r = client_->Stick(s);
   ++sticks_sent_;
@@ -160,6 +160,7 @@ void WildbridgeVehicle::SendStick(const wb::Sticks& s) {
   } else if (r.code == wb::CommandResult::kRejected && engaged_) {
     rejected_ = true;  // the pilot (or the safety computer) has the aircraft
   }
+  return r.code != wb::CommandResult::kNoAnswer;
 }
 
 void WildbridgeVehicle::TxLoop() {
@@ -174,7 +175,7 @@ void WildbridgeVehicle::TxLoop() {
       s = StickNow(clock_());
       seen = setpoints_;
     }
-    SendStick(s);
+    if (SendStick(s) && seen > delivered_) delivered_ = seen;
     next += duration_cast<steady_clock::duration>(period);
     if (next < steady_clock::now()) next = steady_clock::now();
     std::unique_lock<std::mutex> lock(mu_);

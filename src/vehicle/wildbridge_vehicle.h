@@ -97,6 +97,9 @@ class WildbridgeVehicle : public Vehicle {
   // The first telemetry error ("line over ... refused", "not JSON"), or "".
   std::string telemetry_error() const { return tel_->last_error(); }
   uint64_t sticks_sent() const { return sticks_sent_; }
+  // Counts setpoints (SendVelocity, StartOffboard, StopOffboard): the newest
+  // one whose stick the app has answered (a lockstep simulation waits on it).
+  uint64_t setpoints_delivered() const { return delivered_; }
   uint64_t sticks_failed() const { return sticks_failed_; }
   uint64_t sticks_saturated() const { return sticks_saturated_; }
   // The newest stick sent and the reply to it.
@@ -107,7 +110,8 @@ class WildbridgeVehicle : public Vehicle {
   void TxLoop();
   // The stick to stream now; caller holds mu_.
   wildbridge::Sticks StickNow(double now);
-  void SendStick(const wildbridge::Sticks& s);
+  // Sends `s`; true when the app answered.
+  bool SendStick(const wildbridge::Sticks& s);
   VehicleResult Dispatch(const std::string& what, const std::string& route);
   bool WaitTelemetry(const std::function<bool(const wildbridge::TelemetryRecord&)>& pred,
                      double timeout_s);
@@ -137,6 +141,7 @@ class WildbridgeVehicle : public Vehicle {
   wildbridge::Sticks last_stick_;
   std::string last_reply_;
   std::atomic<uint64_t> sticks_sent_{0}, sticks_failed_{0}, sticks_saturated_{0};
+  std::atomic<uint64_t> delivered_{0};
 };
 
 // "wildbridge:HOST[:PORT]" (PORT: the app's HTTP port, 8080 by default) or
