@@ -207,6 +207,15 @@ if(DOAC_BUILD_TESTS)
   set_tests_properties(arsdk_interop PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
 
+# WildBridge interoperability: an independent Python client (python3-requests) flies the
+# emulator, `doac sim-vehicle --wildbridge`; skipped (77) without python3-requests.
+if(DOAC_BUILD_TESTS)
+  add_test(NAME wildbridge_interop
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/wildbridge/interop_client.py
+                   $<TARGET_FILE:doac> ${CMAKE_CURRENT_BINARY_DIR}/wildbridge_interop)
+  set_tests_properties(wildbridge_interop PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()
+
 if(DOAC_BUILD_BENCH)
   find_package(benchmark QUIET)
   if(benchmark_FOUND)
