@@ -302,6 +302,29 @@ vehicle:
     ack_timeout_s: 0.15           # resend an unacknowledged frame after this long; s in (0, 10]
     max_retries: 5                # resends before giving a frame up (the emergency buffer: forever); in [0, 1000]
 
+  # A DJI drone through the WildBridge app on its remote controller (doac fly --vehicle
+  # wildbridge:HOST; docs/flight.md). Its link timeout is safety.heartbeat_timeout_s, its
+  # camera mount (until telemetry has the gimbal) vehicle.gimbal_pitch_deg.
+  wildbridge:
+    telemetry_port: 0             # the app's telemetry TCP port (0: the one GET /config names, 8081); in [0, 65535]
+    stick_hz: 20.0                # virtual-stick stream rate; Hz in [5, 50]
+    stick_horizontal_mps: 5.0     # forward / lateral speed the aircraft flies at full stick (its speed level); m/s in (0, 30]
+    stick_vertical_mps: 3.0       # climb / descent rate at full throttle stick; m/s in (0, 10]
+    stick_yaw_rate_dps: 60.0      # yaw rate at full yaw stick; deg/s in (0, 360]
+    stick_limit: 1.0              # |stick| is clamped to this (the app's own Python client uses 0.3); in (0, 1]
+    setpoint_timeout_s: 0.5       # older setpoints become a zero stick; s in (0, 10]
+    http_timeout_s: 1.0           # one command: connect, send, reply; s in (0, 30]
+    connect_timeout_s: 5.0        # probe, and waiting for telemetry with a position; s in (0, 300]
+    takeoff_timeout_s: 30.0       # /send/takeoff until airborne above takeoff_done_alt_m; s in (0, 600]
+    command_timeout_s: 5.0        # land / RTH / virtual stick until telemetry shows it (a reply proves nothing); s in (0, 300]
+    takeoff_done_alt_m: 1.0       # the app's auto take-off is done above this height (DJI hovers about 1.2 m up); m in (0, 20]
+    max_line_bytes: 1048576       # a longer telemetry line is refused and its bytes dropped; bytes in [1024, 1073741824]
+    safety_token: ""              # X-Safety-Token sent with every command (newer app builds; empty: none, doac is the pilot computer)
+    guardian_action: hover        # what the stick guardian does after zeroing the sticks when doac dies
+    discovery_port: 30000         # UDP port of the app's discovery (wildbridge:auto); in [1, 65535]
+    discovery_target: "255.255.255.255"  # where wildbridge:auto sends DISCOVER_WILDBRIDGE (a broadcast address or one host)
+    discovery_timeout_s: 3.0      # wildbridge:auto waits this long for an answer; s in (0, 60]
+
 # Closed-loop simulator (doac sim, sim-vehicle, fly --vehicle sim; docs/simulator.md).
 # Scenarios overlay this section.
 sim:

@@ -4,6 +4,7 @@
 #include <ifaddrs.h>
 #include <net/if.h>
 #include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -430,6 +431,10 @@ void SimWildbridge::AcceptTelemetry() {
       ::close(c);
       continue;
     }
+    // Lines go out as written (a Java socket would hold small writes behind
+    // an unacknowledged one; on loopback that is a stall of up to 40 ms).
+    const int one = 1;
+    ::setsockopt(c, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
     std::lock_guard<std::mutex> lock(tel_mu_);
     tel_clients_.push_back(c);
   }

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "core/error.h"
 #include "core/geo.h"
@@ -217,6 +218,15 @@ Telemetry WildbridgeVehicle::GetTelemetry() {
 
 VehicleStatus WildbridgeVehicle::GetStatus() {
   const wb::TelemetrySample s = tel_->Newest();
+  // The first refused telemetry line (not JSON, over the cap) is said once,
+  // as one line, from the control loop that polls the status.
+  if (!error_said_) {
+    const std::string e = tel_->last_error();
+    if (!e.empty()) {
+      error_said_ = true;
+      std::fprintf(stderr, "wildbridge: %s\n", e.c_str());
+    }
+  }
   std::lock_guard<std::mutex> lock(mu_);
   VehicleStatus st;
   st.last_heartbeat_s = s.valid ? s.changed_s : -1;

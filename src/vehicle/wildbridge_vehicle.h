@@ -142,6 +142,7 @@ class WildbridgeVehicle : public Vehicle {
   std::string last_reply_;
   std::atomic<uint64_t> sticks_sent_{0}, sticks_failed_{0}, sticks_saturated_{0};
   std::atomic<uint64_t> delivered_{0};
+  std::atomic<bool> error_said_{false};
 };
 
 // "wildbridge:HOST[:PORT]" (PORT: the app's HTTP port, 8080 by default) or
