@@ -91,6 +91,8 @@ doac_library(doac_core src/core yaml-cpp nlohmann_json::nlohmann_json Eigen3::Ei
              Threads::Threads)
 doac_library(doac_mavlink src/mavlink doac_core)
 doac_library(doac_arsdk src/arsdk doac_core)
+# DJI drones through the WildBridge app: HTTP commands, TCP telemetry, UDP discovery.
+doac_library(doac_wildbridge src/wildbridge doac_core)
 doac_library(doac_tracking src/tracking doac_core)
 doac_library(doac_mission src/mission doac_tracking doac_core)
 doac_library(doac_media src/media doac_core ${OpenCV_LIBS} PkgConfig::EXIV2)
@@ -107,8 +109,8 @@ doac_library(doac_simlink src/simlink doac_sim doac_vehicle doac_mavlink doac_co
 if(TARGET doac_vehicle_test)
   target_link_libraries(doac_vehicle_test PRIVATE doac_simlink)
 endif()
-target_link_libraries(doac_vehicle PUBLIC doac_arsdk)
-target_link_libraries(doac_simlink PUBLIC doac_arsdk)
+target_link_libraries(doac_vehicle PUBLIC doac_arsdk doac_wildbridge)
+target_link_libraries(doac_simlink PUBLIC doac_arsdk doac_wildbridge)
 doac_library(doac_train src/train doac_perception doac_core ${OpenCV_LIBS})
 target_link_libraries(doac_train PRIVATE ${TORCH_LIBRARIES})
 target_precompile_headers(doac_train REUSE_FROM doac_perception)
@@ -203,6 +205,15 @@ if(DOAC_BUILD_TESTS)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/arsdk_interop/run.sh $<TARGET_FILE:doac>
                    ${CMAKE_CURRENT_BINARY_DIR}/arsdk_interop)
   set_tests_properties(arsdk_interop PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()
+
+# WildBridge interoperability: an independent Python client (python3-requests) flies the
+# emulator, `doac sim-vehicle --wildbridge`; skipped (77) without python3-requests.
+if(DOAC_BUILD_TESTS)
+  add_test(NAME wildbridge_interop
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/wildbridge/interop_client.py
+                   $<TARGET_FILE:doac> ${CMAKE_CURRENT_BINARY_DIR}/wildbridge_interop)
+  set_tests_properties(wildbridge_interop PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()
 
 if(DOAC_BUILD_BENCH)
