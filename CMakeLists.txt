@@ -190,7 +190,9 @@ if(DOAC_BUILD_TESTS)
   add_test(NAME ui_browser
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/ui/browser_test.py $<TARGET_FILE:doac>
                    ${CMAKE_CURRENT_BINARY_DIR}/ui_browser)
-  set_tests_properties(ui_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # It times the operator's Hold (zero velocity within a second of the click): alone,
+  # since a suite running beside it on two cores measures the suite, not the Hold.
+  set_tests_properties(ui_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL ON)
   # `doac batch` on a real one-node Slurm it starts itself (never skipped).
   add_test(NAME slurm_batch
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/slurm/run.sh $<TARGET_FILE:doac>
@@ -239,6 +241,11 @@ if(DOAC_BUILD_TESTS)
   target_compile_definitions(doac_cli_test PRIVATE
     DOAC_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}" DOAC_BIN="$<TARGET_FILE:doac>")
   add_dependencies(doac_cli_test doac)
-  gtest_discover_tests(doac_cli_test DISCOVERY_TIMEOUT 120
+  # Tests that time a safety reaction across processes (kill -9 to a zero stick within
+  # 0.5 s) run alone; the rest in parallel.
+  set(DOAC_TIMED_CLI_TESTS "*KillNine*")
+  gtest_discover_tests(doac_cli_test DISCOVERY_TIMEOUT 120 TEST_FILTER "-${DOAC_TIMED_CLI_TESTS}"
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  gtest_discover_tests(doac_cli_test DISCOVERY_TIMEOUT 120 TEST_FILTER "${DOAC_TIMED_CLI_TESTS}"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROPERTIES RUN_SERIAL ON)
 endif()
