@@ -191,9 +191,15 @@ def main():
                                                ('forward', 'lateral', 'vertical',
                                                 'yaw_rate')) else None
         held = wait_for(zero, 2.0, 0.02)
-        dt = time.monotonic() - clicked
-        check(held is not None and dt <= 0.5,
-              'hold with the token: zero velocity command %.3f s after the click' % dt)
+        seen_wall, dt_total = time.time(), time.monotonic() - clicked
+        # From the page's own click handler (the WebDriver round trip that
+        # delivers the click is not doac's; on a loaded machine it alone can
+        # take a few hundred ms), and the whole round as a loose bound.
+        at = driver.execute_script('return window.doacStats.controlAt.hold')
+        dt = seen_wall - at / 1000.0 if at else dt_total
+        check(held is not None and dt <= 0.5 and dt_total <= 2.0,
+              'hold with the token: zero velocity command %.3f s after the click '
+              '(%.3f s with the WebDriver click)' % (dt, dt_total))
         time.sleep(max(0.0, 0.5 - (time.monotonic() - clicked)))
         st = json.loads(http('GET', base + '/api/state?token=' + token)[1])
         print('     drone ground speed %s m/s at the click, %s m/s 0.5 s later (gusts included)' %
