@@ -150,9 +150,12 @@ target_sources(doac_ui PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/doac_web_assets.cc)
 pkg_check_modules(XLSXWRITER REQUIRED IMPORTED_TARGET xlsxwriter)
 doac_library(doac_export src/export doac_media doac_core PkgConfig::XLSXWRITER)
 # Telling individuals apart by their coats: `doac identify` (docs/identify.md).
-doac_library(doac_identify src/identify doac_export doac_media doac_core ${OpenCV_LIBS})
-# The simulator's re-ID metric (eval/reid_sim.h) identifies with it.
+# Its appearance service answers the mission's on-board questions (mission/appearance.h).
+doac_library(doac_identify src/identify doac_export doac_mission doac_media doac_core ${OpenCV_LIBS})
+# The simulator's re-ID metric (eval/reid_sim.h) identifies with it, and the
+# mission loop asks its appearance service (identify/appearance_service.h).
 target_link_libraries(doac_eval PUBLIC doac_identify)
+target_link_libraries(doac_run PUBLIC doac_identify)
 foreach(t doac_eval_test doac_run_test)  # exports of sim, replay and fly runs
   if(TARGET ${t})
     target_link_libraries(${t} PRIVATE doac_export)

@@ -400,6 +400,27 @@ Schema Build() {
   key(Num("mission.roster.position_smoothing", 0.3, Above(0, 1), "",
           "weight of each new ground fix in an individual's position"));
 
+  sec("mission.appearance",
+      "On-board appearance check (orbit herd survey): a newly rostered animal's crop is matched "
+      "(RootSIFT, off the control thread) against the flight's captures of the same flank, and "
+      "a match merges it into the earlier individual.");
+  key(Bool("mission.appearance.enabled", true,
+           "ask the matcher whether a new individual is one already photographed"));
+  key(Num("mission.appearance.min_box_px", 150, In(0, 100000), kPx,
+          "a question's crop must be at least this big (smaller side)"));
+  key(Num("mission.appearance.interval_s", 2.0, In(0, 3600), kS,
+          "between two questions about one individual's flank"));
+  key(Int("mission.appearance.max_queries", 4, In(0, 1000), "",
+          "questions per individual and flank, at most"));
+  key(Int("mission.appearance.max_references", 3, In(1, 1000), "",
+          "capture crops kept per individual and flank"));
+  key(Int("mission.appearance.max_pending", 8, In(1, 1000), "",
+          "questions waiting for the matcher; more are dropped"));
+  key(Int("mission.appearance.min_inliers", 40, In(4, 100000), "",
+          "a match needs this many RANSAC inliers..."));
+  key(Num("mission.appearance.min_score", 0.5, In(0, 1), "",
+          "...and this calibrated score (identify/matcher.h)"));
+
   sec("mission.track",
       "Baseline track (herd tracking); it also uses mission.orbit.standoff_m "
       "and the orbit speed limits.");
@@ -626,6 +647,9 @@ Schema Build() {
       "docs/simulator.md). Scenarios overlay this section.");
   key(Num("sim.duration_s", 120, Above(0, 86400), kS, "flight seconds per episode"));
   key(Num("sim.fps", 30, In(1, 240), "Hz", "camera / controller rate"));
+  key(Num("sim.appearance_latency_s", 0.5, In(0, 3600), kS,
+          "the appearance check's verdicts reach the controller this long after each question "
+          "(mission.appearance; fixed, so that runs repeat)"));
   key(Bool("sim.restart_when_done", false,
            "true: a finished controller (paper: first capture) starts afresh; false: it hovers"));
   key(Num("sim.paper_yaw_scale", 2.0, In(0, 100), kRps,

@@ -110,7 +110,7 @@ SimAggregate Aggregate(const std::vector<SimEpisodeMetrics>& eps) {
   a.episodes = static_cast<int>(eps.size());
   a.min_distance_m = 1e9;
   std::vector<double> firsts, errors, halves, wholes;
-  double flown = 0, mind = 0, coverage = 0;
+  double flown = 0, mind = 0, coverage = 0, rostered = 0, with_roster = 0;
   for (const SimEpisodeMetrics& e : eps) {
     a.sim_seconds += e.sim_seconds;
     a.cpu_seconds += e.cpu_seconds;
@@ -132,7 +132,14 @@ SimAggregate Aggregate(const std::vector<SimEpisodeMetrics>& eps) {
     if (e.time_to_half_herd_s >= 0) halves.push_back(e.time_to_half_herd_s);
     if (e.time_to_whole_herd_s >= 0) wholes.push_back(e.time_to_whole_herd_s);
     a.backoffs += e.backoffs;
+    if (e.roster_individuals >= 0) {
+      rostered += e.roster_individuals;
+      ++with_roster;
+    }
+    a.appearance_questions += e.appearance_questions;
+    a.appearance_verdicts += e.appearance_verdicts;
   }
+  if (with_roster > 0) a.roster_individuals_per_flight = rostered / with_roster;
   const double n_eps = static_cast<double>(eps.size());
   a.both_flanks_per_flight = a.both_flanks_usable / n_eps;
   a.herd_coverage = coverage / n_eps;
@@ -228,6 +235,9 @@ Json AggregateJson(const SimAggregate& a) {
   j["episodes_whole_herd"] = a.episodes_whole_herd;
   j["flight_responses_per_flight"] = a.flight_responses_per_flight;
   j["backoffs"] = a.backoffs;
+  j["roster_individuals_per_flight"] = opt(a.roster_individuals_per_flight);
+  j["appearance_questions"] = a.appearance_questions;
+  j["appearance_verdicts"] = a.appearance_verdicts;
   j["positions"] = a.positions;
   j["position_error_median_m"] = opt(a.position_error_median_m);
   j["position_error_p90_m"] = opt(a.position_error_p90_m);

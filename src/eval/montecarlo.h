@@ -64,6 +64,10 @@ struct SimAggregate {
   int episodes_half_herd = 0, episodes_whole_herd = 0;
   double flight_responses_per_flight = 0;
   int backoffs = 0;
+  // Roster individuals per flight (the true herd size is herd_size; -1
+  // where no episode kept a roster), appearance questions and verdicts.
+  double roster_individuals_per_flight = -1;
+  int appearance_questions = 0, appearance_verdicts = 0;
   SimReid reid;
   double speedup() const { return cpu_seconds > 0 ? sim_seconds / cpu_seconds : 0; }
 };

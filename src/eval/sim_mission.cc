@@ -67,7 +67,14 @@ SimEpisodeResult FlySimEpisode(const SimEpisodeSpec& spec, SimPlant* plant,
   sc.camera = CameraFromConfig(cfg);
   sc.perception = sim::PerceptionModelFromConfig(cfg);
   sc.class_names = ccfg["mission"]["class_names"].get<std::vector<std::string>>();
-  const bool draw = !spec.out_dir.empty();
+  // The appearance check (mission.appearance) needs pixels: ImageOf then
+  // renders the frames it asks about, and the crops of captures.
+  AppearanceServiceConfig ac;
+  ac.check = AppearanceConfigFromConfig(ccfg);
+  ac.sim_latency_s = settings.appearance_latency_s;
+  std::unique_ptr<AppearanceService> appearance;
+  if (ac.check.enabled) appearance = std::make_unique<AppearanceService>(ac);
+  const bool draw = !spec.out_dir.empty() || appearance;
   const double t_start = plant->world().t();  // SITL's hand-over took some sim time
   SimCameraSource camera(plant, sc, spec.seed, draw);
 
@@ -80,6 +87,7 @@ SimEpisodeResult FlySimEpisode(const SimEpisodeSpec& spec, SimPlant* plant,
   // mission time.
   lo.when_done = settings.restart_when_done ? WhenDone::kRestart : WhenDone::kHover;
   lo.out_dir = spec.out_dir;
+  lo.appearance = appearance.get();
   lo.capture.source = source;
   lo.capture.config_digest = ConfigDigest(cfg);
   lo.capture.reid = ReidContextFromConfig(cfg, "", "doac-sim-perception");
@@ -120,6 +128,16 @@ SimEpisodeResult FlySimEpisode(const SimEpisodeSpec& spec, SimPlant* plant,
   m.flight_responses = plant->world().flight_responses();
   m.distance_flown_m = plant->world().drone().distance_flown_m;
   m.safety_frames = mr.limited_ticks;
+  if (mr.roster.is_object() && mr.roster.contains("individuals")) {
+    m.roster_individuals = 0;
+    for (const Json& r : mr.roster["individuals"])
+      m.roster_individuals += !r.contains("merged_into");
+  }
+  if (appearance) {
+    const AppearanceStats st = appearance->stats();
+    m.appearance_questions = st.asked;
+    m.appearance_verdicts = static_cast<int>(mr.appearance_verdicts);
+  }
   res.captures = truth.captures();
   res.mission = mr;
   m.cpu_seconds = ThreadCpuSeconds() - cpu0;

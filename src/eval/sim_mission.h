@@ -73,6 +73,10 @@ struct SimEpisodeMetrics {
   int herd_size = 0;
   double time_to_half_herd_s = -1, time_to_whole_herd_s = -1;
   int backoffs = 0;
+  // Herd roster: its individuals at the end (merged entries not counted;
+  // -1 without a roster), and the appearance check's questions and merges.
+  int roster_individuals = -1;
+  int appearance_questions = 0, appearance_verdicts = 0;
 };
 
 struct SimEpisodeResult {

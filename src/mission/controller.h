@@ -11,6 +11,7 @@
 
 #include "core/config.h"
 #include "core/types.h"
+#include "mission/appearance.h"
 
 namespace doac {
 
@@ -75,6 +76,9 @@ struct ControlOutput {
   };
   std::optional<Viewpoint> viewpoint;
   std::string note;  // why, in a few words ("flee: holding", "orbit cw", ...)
+  // Crops of this frame the appearance check should look at
+  // (mission/appearance.h); the mission loop hands them to the matcher.
+  std::vector<AppearanceQuery> appearance;
 };
 
 class Controller {
@@ -108,6 +112,9 @@ class Controller {
   // number that changes whenever it does; null / -1 for profiles without one.
   virtual Json RosterJson() const { return nullptr; }
   virtual int64_t RosterVersion() const { return -1; }
+  // A verdict of the appearance check on one of this controller's
+  // questions (ControlOutput::appearance), ticks after it was asked.
+  virtual void OnAppearance(const AppearanceVerdict& v) { (void)v; }
 };
 
 // Builds the controller for `profile` ("paper", "orbit", and the simulator's

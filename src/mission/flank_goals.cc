@@ -96,4 +96,24 @@ std::vector<Pose> FlankGoals::Collected(int id) const {
   return it == by_id_.end() ? std::vector<Pose>{} : it->second.collected;
 }
 
+void FlankGoals::Merge(int from, int into) {
+  const auto it = by_id_.find(from);
+  if (it == by_id_.end() || from == into) return;
+  const State f = it->second;
+  by_id_.erase(it);
+  State& s = by_id_[into];
+  for (Pose p : f.collected) {
+    if (std::find(s.collected.begin(), s.collected.end(), p) == s.collected.end()) {
+      s.collected.push_back(p);
+    }
+  }
+  if (f.in_burst && !s.in_burst) {
+    s.in_burst = true;
+    s.burst_flank = f.burst_flank;
+    s.burst_start = f.burst_start;
+    s.last_frame = f.last_frame;
+    s.burst_frames = f.burst_frames;
+  }
+}
+
 }  // namespace doac

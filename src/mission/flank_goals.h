@@ -55,6 +55,9 @@ class FlankGoals {
   // Ends any burst of `id` now, collecting its flank (target timeout).
   void Finish(int id);
   bool InBurst(int id) const;
+  // Individual `from` turned out to be `into`: `into` gets its collected
+  // flanks (and its burst, when `into` has none); `from` is forgotten.
+  void Merge(int from, int into);
   // Flanks collected so far, in the order they were.
   std::vector<Pose> Collected(int id) const;
 

@@ -249,6 +249,74 @@ int HerdRoster::Insert(RosterEntry e) {
   return e.id;
 }
 
+int HerdRoster::Resolve(int id) const {
+  const RosterEntry* r = Find(id);
+  for (int hops = 0; r && r->merged_into > 0 && hops <= static_cast<int>(entries_.size()); ++hops) {
+    id = r->merged_into;
+    r = Find(id);
+  }
+  return r ? id : -1;
+}
+
+int HerdRoster::individuals() const {
+  int n = 0;
+  for (const RosterEntry& r : entries_) n += r.merged_into == 0;
+  return n;
+}
+
+bool HerdRoster::Merge(int from_id, int into_id) {
+  RosterEntry* from = Mutable(Resolve(from_id));
+  RosterEntry* into = Mutable(Resolve(into_id));
+  if (!from || !into || from == into || from->cls != into->cls) return false;
+  if (from->track_id >= 0 && into->track_id >= 0) return false;
+  for (int tid : from->track_ids) {
+    into->track_ids.push_back(tid);
+    by_track_[tid] = into->id;
+  }
+  // The newer sighting is where the animal is now.
+  if (from->track_id >= 0 || from->last_seen_t > into->last_seen_t) {
+    into->track_id = from->track_id;
+    into->last_seen_t = from->last_seen_t;
+    if (from->height_m > 0) into->height_m = from->height_m;
+    fixes_[into->id] = fixes_[from->id];
+    into->ground_speed_mps = from->ground_speed_mps;
+  }
+  if (from->has_position && (!into->has_position || from->position_t >= into->position_t)) {
+    into->has_position = true;
+    into->north_m = from->north_m;
+    into->east_m = from->east_m;
+    into->lat_deg = from->lat_deg;
+    into->lon_deg = from->lon_deg;
+    into->uncertainty_m = from->uncertainty_m;
+    into->position_t = from->position_t;
+  }
+  if (from->has_heading && (!into->has_heading || from->heading_t >= into->heading_t)) {
+    into->has_heading = true;
+    into->heading_rad = from->heading_rad;
+    into->heading_t = from->heading_t;
+  }
+  into->first_seen_t = std::min(into->first_seen_t, from->first_seen_t);
+  for (const auto& [pose, fr] : from->flanks) {
+    FlankRecord& f = into->flanks[pose];
+    f.first_t = f.frames == 0 ? fr.first_t : std::min(f.first_t, fr.first_t);
+    f.frames += fr.frames;
+    f.best_quality = std::max(f.best_quality, fr.best_quality);
+  }
+  if (from->state == RosterState::kCoolingDown && into->state != RosterState::kDone) {
+    into->state = RosterState::kCoolingDown;
+    into->cooldown_until = std::max(into->cooldown_until, from->cooldown_until);
+  }
+  into->target = into->target || from->target;
+  from->merged_into = into->id;
+  from->track_id = -1;
+  from->has_position = false;
+  from->state = RosterState::kDone;
+  from->target = false;
+  fixes_.erase(from->id);
+  ++version_;
+  return true;
+}
+
 Json HerdRoster::ToJson() const {
   Json list = Json::array();
   for (const RosterEntry& r : entries_) {
@@ -266,6 +334,7 @@ Json HerdRoster::ToJson() const {
               {"last_seen_s", r.last_seen_t},
               {"in_sight", r.track_id >= 0},
               {"target", r.target}};
+    if (r.merged_into > 0) j["merged_into"] = r.merged_into;
     j["position"] = r.has_position ? Json{{"north_m", r.north_m},
                                           {"east_m", r.east_m},
                                           {"lat_deg", r.lat_deg},

@@ -76,6 +76,10 @@ struct RosterEntry {
   RosterState state = RosterState::kAvailable;
   double cooldown_until = 0;
   bool target = false;  // the controller's current target
+  // Another entry this one turned out to be (the appearance check,
+  // mission/appearance.h); 0 when none. A merged entry keeps its id (ids are
+  // never reused) but is done, out of sight and without a position.
+  int merged_into = 0;
   bool HasFlank(Pose p) const { return flanks.count(p) > 0; }
 };
 
@@ -103,6 +107,16 @@ class HerdRoster {
   // Places an individual directly (a known herd: tests, planning tools);
   // it gets the next id, which is returned. Its track_id must be -1.
   int Insert(RosterEntry e);
+  // The appearance check found that `from` is `into` (each followed along
+  // earlier merges): `into` takes over `from`'s tracks, flanks, newest
+  // position, heading and cool-down, and `from` is left merged (done, out of
+  // sight). Refused (false) when they are one entry already, differ in class,
+  // or are both in sight now (two animals in one frame are two animals).
+  bool Merge(int from, int into);
+  // The entry `id` ended up as after merges (itself when never merged).
+  int Resolve(int id) const;
+  // Entries that are individuals of their own (not merged into another).
+  int individuals() const;
 
   // The ground offset (north, east) of the drone in the roster's frame;
   // false before the first fix.

@@ -13,6 +13,7 @@ OrbitController::OrbitController(const Json& config)
       herd_cfg_(HerdConfigFromConfig(config)),
       roster_(RosterConfigFromConfig(config), CameraFromConfig(config),
               PositionErrorsFromConfig(config)),
+      appearance_(AppearanceConfigFromConfig(config)),
       planner_(herd_cfg_),
       guard_cfg_(GuardConfigFromConfig(config)),
       scene_(config),
@@ -285,6 +286,7 @@ ControlOutput OrbitController::Decide(double t) {
     OneAtATime(t, &out);
   }
   Opportunistic(t, &out);
+  if (herd_cfg_.enabled) appearance_.Ask(roster_, scene_, t, &out.appearance);
   out.cmd = LimitCommand(out.cmd, cfg_);
   last_cmd_ = out.cmd;
   last_t_ = t;
@@ -690,6 +692,13 @@ void OrbitController::PounceDecide(double t, const DronePose& dp, const Track* t
     out->note = (watch_t_ >= 0 ? "watching " : "to watch point ") + what + " (sees " +
                 std::to_string(plan_->also_sees) + " more)";
   }
+}
+
+void OrbitController::OnAppearance(const AppearanceVerdict& v) {
+  const int from = roster_.Resolve(v.individual), into = roster_.Resolve(v.same_as);
+  if (!herd_cfg_.enabled || !roster_.Merge(from, into)) return;
+  goals_.Merge(from, into);
+  if (plan_ && plan_->individual == from) plan_.reset();  // plan again, for `into`
 }
 
 }  // namespace doac

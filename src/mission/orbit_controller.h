@@ -53,6 +53,8 @@ class OrbitController : public Controller {
   std::string Name() const override { return "orbit"; }
   Json RosterJson() const override { return roster_.ToJson(); }
   int64_t RosterVersion() const override { return roster_.version(); }
+  // The appearance check's verdict: the roster merges the two entries.
+  void OnAppearance(const AppearanceVerdict& v) override;
 
   int target_id() const { return target_; }
   int orbit_direction() const { return dir_; }
@@ -119,6 +121,7 @@ class OrbitController : public Controller {
   OrbitConfig cfg_;
   HerdConfig herd_cfg_;
   HerdRoster roster_;
+  AppearanceAsker appearance_;
   HerdPlanner planner_;
   std::optional<HerdPlan> plan_;
   double plan_t_ = -1e9, arrive_t_ = -1, target_seen_t_ = -1;

@@ -30,6 +30,16 @@ std::string Fixed(double v, int prec) {
 
 bool Set(const std::atomic<bool>* f) { return f && f->load(); }
 
+// The pixels of `box` in `image` (a view, not a copy); empty when nothing
+// of it is inside.
+cv::Mat CropOf(const cv::Mat& image, const Box& box) {
+  if (image.empty()) return cv::Mat();
+  const cv::Rect r = cv::Rect(cv::Point(static_cast<int>(box.x1), static_cast<int>(box.y1)),
+                              cv::Point(static_cast<int>(box.x2), static_cast<int>(box.y2))) &
+                     cv::Rect(0, 0, image.cols, image.rows);
+  return r.area() > 0 ? image(r) : cv::Mat();
+}
+
 // roster.json: the controller's herd roster (mission/herd_roster.h), whole.
 void WriteRoster(const std::string& out_dir, const Json& roster) {
   WriteFileAtomic((std::filesystem::path(out_dir) / "roster.json").string(), roster.dump(1) + "\n");
@@ -208,6 +218,14 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
       }
       ev.telemetry = g.telemetry;
 
+      // The appearance check's verdicts that are in by now.
+      if (opts.appearance) {
+        for (const AppearanceVerdict& v : opts.appearance->Poll(now)) {
+          ctl->OnAppearance(v);
+          ++res.appearance_verdicts;
+        }
+      }
+
       // The controller, on a new frame while the mission runs; between
       // frames (predict) on its tracker's boxes predicted to this tick.
       ControlOutput out;
@@ -320,8 +338,32 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
           }
           c.record = BuildCaptureRecord(c.decision, *shot, ctx, image);
           if (files.captures) c.files = files.WriteCapture(c.record, image, opts.log);
+          // Its crop as a photo of its individual, for the appearance check.
+          if (opts.appearance && opts.appearance->WantsReference(d->individual, d->pose)) {
+            cv::Mat pixels = image;
+            if (pixels.empty()) {
+              pixels = shot->frame_idx == obs->frame.frame_idx && !obs->image.empty()
+                           ? obs->image
+                           : source->ImageOf(shot->frame_idx);
+            }
+            opts.appearance->AddReference(d->individual, d->pose, CropOf(pixels, d->box));
+          }
           res.captures.push_back(c);
           for (MissionObserver* o : opts.observers) o->OnCapture(res.captures.back());
+        }
+        // The controller's questions for the appearance check, with the
+        // pixels of this frame (rendered on demand in the simulator).
+        if (opts.appearance) {
+          for (const AppearanceQuery& q : out.appearance) {
+            if (!opts.appearance->CanAsk()) {
+              ++res.appearance_skipped;
+              continue;
+            }
+            const cv::Mat pixels = q.frame_idx == obs->frame.frame_idx && !obs->image.empty()
+                                       ? obs->image
+                                       : source->ImageOf(q.frame_idx);
+            if (!opts.appearance->Ask(q, CropOf(pixels, q.box), now)) ++res.appearance_skipped;
+          }
         }
         // The roster, taken anew when it changed, at most once a second of
         // the loop clock and at every capture: to roster.json (atomically)
@@ -348,6 +390,7 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
         }
         if (opts.when_done == WhenDone::kRestart) {
           ctl = opts.make_controller();
+          if (opts.appearance) opts.appearance->Reset();  // the new one numbers afresh
           ctx.reid.mission_id = mission_id + "+r" + std::to_string(++restarts);
         } else {
           finished = true;
@@ -381,6 +424,7 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
     res.failsafe += (res.failsafe.empty() ? "" : "|") + f;
   }
   res.seconds = source->Now() - t0;
+  if (ctl->RosterVersion() >= 0) res.roster = ctl->RosterJson();
   if (!opts.out_dir.empty() && ctl->RosterVersion() >= 0 &&
       ctl->RosterVersion() != roster_version) {
     try {

@@ -34,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "identify/appearance_service.h"
 #include "media/capture_writer.h"
 #include "mission/controller.h"
 #include "run/capture_record.h"
@@ -97,7 +98,12 @@ struct MissionResult {
   std::string end_reason;
   std::string error;
   std::string failsafe;  // every failsafe action and condition seen, "|"-joined
-  double seconds = 0;    // loop clock from start to end
+  // The herd roster at the end (Controller::RosterJson); null without one.
+  Json roster;
+  // MissionLoopOptions::appearance: verdicts handed to the controller, and
+  // questions that had no image or found the matcher full.
+  int64_t appearance_verdicts = 0, appearance_skipped = 0;
+  double seconds = 0;  // loop clock from start to end
 };
 
 // Pluggable watchers of a mission (the simulator's ground truth, a live
@@ -157,6 +163,12 @@ struct MissionLoopOptions {
   // file and ends the mission with end_reason "control_error" instead of
   // rethrowing (live flight, which still writes its summary).
   bool hold_on_error = false;
+  // The appearance check (mission/appearance.h): the controller's questions
+  // (ControlOutput::appearance) and the crop of every capture go to this
+  // service with their pixels (the source's frame, or ImageOf), and its
+  // verdicts come back to the controller (Controller::OnAppearance) at the
+  // start of a later tick. Never waited for in flight. Null: no check.
+  AppearanceService* appearance = nullptr;
 };
 
 // Runs the mission until the source ends or a stop condition holds, then

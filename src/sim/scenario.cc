@@ -60,6 +60,9 @@ SimSettings SimSettingsFromConfig(const Json& config) {
   o.restart_when_done = GetBool(s, "restart_when_done", o.restart_when_done, "sim");
   o.paper_yaw_scale = GetNumber(s, "paper_yaw_scale", o.paper_yaw_scale, "sim");
   o.paper_forward_scale = GetNumber(s, "paper_forward_scale", o.paper_forward_scale, "sim");
+  o.appearance_latency_s = GetNumber(s, "appearance_latency_s", o.appearance_latency_s, "sim");
+  if (!(o.appearance_latency_s >= 0 && o.appearance_latency_s <= 3600))
+    throw Error("sim.appearance_latency_s: must be in [0, 3600]");
   if (!(o.duration_s > 0 && o.duration_s <= 86400))
     throw Error("sim.duration_s: must be in (0, 86400]");
   if (!(o.fps >= 1 && o.fps <= 240)) throw Error("sim.fps: must be in [1, 240]");

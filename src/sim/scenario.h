@@ -36,6 +36,9 @@ struct SimSettings {
   bool restart_when_done = false;     // a finished controller is started afresh (else: hover)
   double paper_yaw_scale = 2.0;       // paper's 0.15 -> 0.3 rad/s
   double paper_forward_scale = 20.0;  // paper's 0.10 -> 2 m/s
+  // The appearance check's answers arrive this long after each question
+  // (mission/appearance.h; a fixed delay so runs repeat).
+  double appearance_latency_s = 0.5;
 };
 SimSettings SimSettingsFromConfig(const Json& config);
 
