@@ -108,6 +108,7 @@ std::vector<AppearanceVerdict> AppearanceService::Poll(double now_s) {
     if (done_.front().has_verdict) out.push_back(done_.front().verdict);
     if (!open_.empty() && open_.front().first == done_.front().seq) open_.pop_front();
     done_.pop_front();
+    --pending_;
   }
   return out;
 }
@@ -171,7 +172,6 @@ void AppearanceService::Run() {
       if (j.epoch == epoch_) {
         ++stats_.answered;
         stats_.verdicts += d.has_verdict;
-        --pending_;
         answered_seq_ = std::max(answered_seq_, j.seq);
         done_.push_back(d);
       }

@@ -67,7 +67,8 @@ class AppearanceService {
   // Keeps a copy of `crop` (BGR, the animal's box) as a photo of
   // `individual`'s flank; ignored when !WantsReference.
   void AddReference(int individual, Pose flank, const cv::Mat& crop);
-  // True while fewer than max_pending questions wait.
+  // True while fewer than max_pending questions wait (asked, their verdict
+  // not yet handed over by Poll).
   bool CanAsk() const;
   // Queues question `q` with its crop, asked at loop time `now_s`; false
   // (dropped, counted) when !CanAsk or the crop is empty.
@@ -111,7 +112,7 @@ class AppearanceService {
   std::deque<std::pair<int64_t, double>> open_;  // questions asked, not yet handed over
   std::map<std::pair<int, int>, int> kept_;      // (individual, group) -> references
   int64_t next_seq_ = 0, epoch_ = 0, answered_seq_ = -1;
-  int pending_ = 0;  // questions queued or being answered
+  int pending_ = 0;  // questions asked, not yet handed over by Poll
   bool stop_ = false;
   AppearanceStats stats_;
   std::vector<Reference> refs_;  // the worker's

@@ -39,6 +39,10 @@ struct Observation {
   cv::Mat image;               // BGR, when the source has it at no cost (else empty)
 };
 
+// The pixels of `box` in `image` (a view, not a copy), clipped to the
+// image; empty when nothing of it is inside.
+cv::Mat CropOfBox(const cv::Mat& image, const Box& box);
+
 class FrameSource {
  public:
   virtual ~FrameSource() = default;
@@ -51,6 +55,10 @@ class FrameSource {
   // the best box of the approach); an empty Mat when it is gone or there is
   // none (a trace without its video).
   virtual cv::Mat ImageOf(int64_t frame_idx) = 0;
+  // The pixels of frame `frame_idx` inside `box` (the appearance check's
+  // crops): the crop of ImageOf, unless a source draws a part of a frame
+  // for less (the simulator). Empty when the frame is gone.
+  virtual cv::Mat ImageIn(int64_t frame_idx, const Box& box);
   // Detector class names by id (may be empty).
   virtual std::vector<std::string> ClassNames() const = 0;
   // What precision the models ran in (PrecisionJson, core/precision.h): the

@@ -30,16 +30,6 @@ std::string Fixed(double v, int prec) {
 
 bool Set(const std::atomic<bool>* f) { return f && f->load(); }
 
-// The pixels of `box` in `image` (a view, not a copy); empty when nothing
-// of it is inside.
-cv::Mat CropOf(const cv::Mat& image, const Box& box) {
-  if (image.empty()) return cv::Mat();
-  const cv::Rect r = cv::Rect(cv::Point(static_cast<int>(box.x1), static_cast<int>(box.y1)),
-                              cv::Point(static_cast<int>(box.x2), static_cast<int>(box.y2))) &
-                     cv::Rect(0, 0, image.cols, image.rows);
-  return r.area() > 0 ? image(r) : cv::Mat();
-}
-
 // roster.json: the controller's herd roster (mission/herd_roster.h), whole.
 void WriteRoster(const std::string& out_dir, const Json& roster) {
   WriteFileAtomic((std::filesystem::path(out_dir) / "roster.json").string(), roster.dump(1) + "\n");
@@ -340,13 +330,12 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
           if (files.captures) c.files = files.WriteCapture(c.record, image, opts.log);
           // Its crop as a photo of its individual, for the appearance check.
           if (opts.appearance && opts.appearance->WantsReference(d->individual, d->pose)) {
-            cv::Mat pixels = image;
-            if (pixels.empty()) {
-              pixels = shot->frame_idx == obs->frame.frame_idx && !obs->image.empty()
-                           ? obs->image
-                           : source->ImageOf(shot->frame_idx);
-            }
-            opts.appearance->AddReference(d->individual, d->pose, CropOf(pixels, d->box));
+            const cv::Mat& frame = !image.empty()                            ? image
+                                   : shot->frame_idx == obs->frame.frame_idx ? obs->image
+                                                                             : cv::Mat();
+            opts.appearance->AddReference(d->individual, d->pose,
+                                          frame.empty() ? source->ImageIn(shot->frame_idx, d->box)
+                                                        : CropOfBox(frame, d->box));
           }
           res.captures.push_back(c);
           for (MissionObserver* o : opts.observers) o->OnCapture(res.captures.back());
@@ -359,10 +348,10 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
               ++res.appearance_skipped;
               continue;
             }
-            const cv::Mat pixels = q.frame_idx == obs->frame.frame_idx && !obs->image.empty()
-                                       ? obs->image
-                                       : source->ImageOf(q.frame_idx);
-            if (!opts.appearance->Ask(q, CropOf(pixels, q.box), now)) ++res.appearance_skipped;
+            const cv::Mat crop = q.frame_idx == obs->frame.frame_idx && !obs->image.empty()
+                                     ? CropOfBox(obs->image, q.box)
+                                     : source->ImageIn(q.frame_idx, q.box);
+            if (!opts.appearance->Ask(q, crop, now)) ++res.appearance_skipped;
           }
         }
         // The roster, taken anew when it changed, at most once a second of

@@ -70,4 +70,14 @@ cv::Mat SimCameraSource::ImageOf(int64_t idx) {
   return sim::RenderView(cam_, ex->drone, ex->animals, plant_->world().bushes());
 }
 
+cv::Mat SimCameraSource::ImageIn(int64_t idx, const Box& box) {
+  const SimExposure* ex = ExposureOf(idx);
+  if (!draw_ || !ex) return cv::Mat();
+  const cv::Rect clip(cv::Point(static_cast<int>(box.x1), static_cast<int>(box.y1)),
+                      cv::Point(static_cast<int>(box.x2), static_cast<int>(box.y2)));
+  return CropOfBox(sim::RenderView(cam_, ex->drone, ex->animals, plant_->world().bushes(), clip),
+                   box)
+      .clone();
+}
+
 }  // namespace doac

@@ -55,6 +55,8 @@ class SimCameraSource : public FrameSource {
   double Now() override { return plant_->world().t(); }
   // The rendered view of an exposure still held (empty unless drawing).
   cv::Mat ImageOf(int64_t frame_idx) override;
+  // Renders only `box` (and a margin) of the view: far cheaper than ImageOf.
+  cv::Mat ImageIn(int64_t frame_idx, const Box& box) override;
   std::vector<std::string> ClassNames() const override { return cfg_.class_names; }
   std::string EndReason() const override { return "duration"; }
 

@@ -150,8 +150,8 @@ void DrawCoat(cv::Mat& img, const Camera& cam, const DroneState& d, const Trunk&
 // The frame's blur over an animal's pixels: the lens (a little), and the
 // shutter's motion blur of the animal moving across the image.
 void BlurAnimal(cv::Mat& img, const Camera& cam, const DroneState& d, const Animal& a,
-                cv::Rect rect) {
-  rect = (rect + cv::Size(8, 8) - cv::Point(4, 4)) & cv::Rect(0, 0, img.cols, img.rows);
+                cv::Rect rect, const cv::Rect& clip) {
+  rect = (rect + cv::Size(8, 8) - cv::Point(4, 4)) & clip;
   if (rect.width < 3 || rect.height < 3) return;
   cv::Mat roi = img(rect);
   cv::GaussianBlur(roi, roi, cv::Size(3, 3), 0.5);
@@ -179,7 +179,7 @@ void BlurAnimal(cv::Mat& img, const Camera& cam, const DroneState& d, const Anim
 
 // Draws one animal; its pixels' bounding box in *drawn (empty: nothing).
 void DrawAnimal(cv::Mat& img, const Camera& cam, const DroneState& d, const Animal& a,
-                cv::Rect* drawn) {
+                const cv::Rect& clip, cv::Rect* drawn) {
   *drawn = cv::Rect();
   const Eigen::Vector3d fw(std::cos(a.heading), std::sin(a.heading), 0);
   const Eigen::Vector3d base(a.pos.x(), a.pos.y(), 0);
@@ -210,7 +210,7 @@ void DrawAnimal(cv::Mat& img, const Camera& cam, const DroneState& d, const Anim
   }
   FillHull(img, all, body);
   if (all.size() >= 3) {
-    const cv::Rect hull = cv::boundingRect(all) & frame;
+    const cv::Rect hull = cv::boundingRect(all) & clip;
     if (hull.area() > 0) DrawCoat(img, cam, d, trunk, *coat, hull);
     seen.insert(seen.end(), all.begin(), all.end());
   }
@@ -243,14 +243,21 @@ void DrawAnimal(cv::Mat& img, const Camera& cam, const DroneState& d, const Anim
 }  // namespace
 
 cv::Mat RenderView(const Camera& cam, const DroneState& d, const std::vector<Animal>& animals,
-                   const std::vector<Bush>& bushes) {
+                   const std::vector<Bush>& bushes, const cv::Rect& clip_in) {
   const int W = cam.config().width, H = cam.config().height;
-  cv::Mat img(H, W, CV_8UC3, cv::Scalar(70, 130, 150));  // dry grass
+  // Coats and blur are finished inside `clip` and a margin wider than any
+  // blur kernel, so that they are exact inside `clip`.
+  const cv::Rect full(0, 0, W, H);
+  const cv::Rect clip =
+      clip_in.area() > 0 ? (clip_in + cv::Size(96, 96) - cv::Point(48, 48)) & full : full;
+  // With a clip the pixels outside it are left as they come (never read).
+  cv::Mat img(H, W, CV_8UC3);
+  img(clip).setTo(cv::Scalar(70, 130, 150));  // dry grass
   // Sky above the horizon row, if the horizon is in view.
   const double horizon = 0.5 * H + cam.focal_px() * std::tan(d.gimbal_pitch_deg * M_PI / 180.0);
   if (horizon > 0) {
-    cv::rectangle(img, cv::Rect(0, 0, W, static_cast<int>(std::min<double>(H, horizon))),
-                  cv::Scalar(230, 200, 160), cv::FILLED);
+    const cv::Rect sky = cv::Rect(0, 0, W, static_cast<int>(std::min<double>(H, horizon))) & clip;
+    if (sky.area() > 0) img(sky).setTo(cv::Scalar(230, 200, 160));
   }
   // A 5 m ground grid around the drone gives scale and perspective.
   const double gx = std::floor(d.pos.x() / 5) * 5, gy = std::floor(d.pos.y() / 5) * 5;
@@ -293,8 +300,8 @@ cv::Mat RenderView(const Camera& cam, const DroneState& d, const std::vector<Ani
   for (const Item& it : items) {
     if (it.kind == 0) {
       cv::Rect drawn;
-      DrawAnimal(img, cam, d, animals[it.idx], &drawn);
-      if (drawn.area() > 0) BlurAnimal(img, cam, d, animals[it.idx], drawn);
+      DrawAnimal(img, cam, d, animals[it.idx], clip, &drawn);
+      if (drawn.area() > 0) BlurAnimal(img, cam, d, animals[it.idx], drawn, clip);
       continue;
     }
     const Bush& b = bushes[it.idx];

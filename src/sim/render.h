@@ -16,9 +16,13 @@
 
 namespace doac::sim {
 
-// A BGR frame of camera resolution.
+// A BGR frame of camera resolution. With a `clip` rectangle only the
+// pixels inside it are finished (coats and blur: the costly part); outside
+// it animals are their plain body colour. A crop of `clip` then equals the
+// crop of the whole frame's render (the appearance check renders only the
+// boxes it asks about).
 cv::Mat RenderView(const Camera& cam, const DroneState& drone, const std::vector<Animal>& animals,
-                   const std::vector<Bush>& bushes);
+                   const std::vector<Bush>& bushes, const cv::Rect& clip = cv::Rect());
 
 struct TrajectoryPoint {
   double t = 0;
