@@ -17,7 +17,7 @@ namespace {
 
 struct Args {
   std::vector<std::string> runs;
-  std::string to, out, config, location_id, species;
+  std::string to, out, config, location_id, species, individuals;
   std::vector<std::string> sets;
   int best = 0;
 };
@@ -37,6 +37,9 @@ void Setup(CLI::App& app) {
   auto* best = sub->add_option("--best", a->best,
                                "frames kept per individual and flank (export.frames_per_flank)")
                    ->check(Within(1, 1000));
+  sub->add_option("--individuals", a->individuals,
+                  "individuals.csv of doac identify: export its merged individuals (default: "
+                  "RUN/identify/individuals.csv where a run has one)");
   AddConfigFlags(sub, &a->config, &a->sets);
   sub->callback([a, best] {
     const ExportFormat format = ParseExportFormat(a->to);
@@ -45,7 +48,8 @@ void Setup(CLI::App& app) {
     if (!a->location_id.empty()) cfg["export"]["location_id"] = a->location_id;
     if (!a->species.empty()) cfg["export"]["species_override"] = a->species;
     if (best->count() > 0) cfg["export"]["frames_per_flank"] = a->best;
-    const ExportConfig ec = ExportConfigFromConfig(cfg);
+    ExportConfig ec = ExportConfigFromConfig(cfg);
+    ec.individuals_csv = a->individuals;
     const ExportSummary s = Export(a->runs, format, ec, a->out);
     std::printf("export: %d captures read, %d exported (best %d per individual and flank)",
                 s.captures_read, s.captures_exported, ec.frames_per_flank);

@@ -45,6 +45,12 @@ struct ExportConfig {
   std::map<std::string, SpeciesNames> species_table;
   std::string bbox_source = "doac";  // bboxSource when a record names no detector
   int rows_per_file = 200;           // Wildbook's limit per submission / sheet
+  // `doac identify`'s individuals.csv (--individuals): each capture's
+  // individual becomes its merged individual, named by the gallery
+  // individual identify tied it to where it did. "" = each run folder's
+  // identify/individuals.csv when it has one (`doac identify RUN --out
+  // RUN/identify`), else the tracker's individuals.
+  std::string individuals_csv;
 };
 // Built-in species (zebra, plains_zebra, grevys_zebra, giraffe,
 // reticulated_giraffe, masai_giraffe, wild_dog, onager) with the config's
@@ -59,13 +65,30 @@ ExportFormat ParseExportFormat(const std::string& name);
 struct ExportCapture {
   CaptureRecord rec;
   std::string json_path;
-  std::string image_path;     // the full frame; "" when the record has none
-  std::string stem;           // "capture_000045_id3"
-  std::string key;            // stable name: (mission id or source) + "/" + stem
-  std::string individual;     // rec.IndividualKey(), or `key` without one
+  std::string image_path;  // the full frame; "" when the record has none
+  std::string stem;        // "capture_000045_id3"
+  std::string key;         // stable name: (mission id or source) + "/" + stem
+  std::string individual;  // rec.IndividualKey(), or `key` without one; merged (see above)
+  // The tracker's individual when `individual` is a merged one from
+  // individuals.csv; "" otherwise.
+  std::string track_individual;
   Pose flank = Pose::kFront;  // rec.flank, else rec.pose
   double score = -1;          // rec.quality->score; -1 when unscored
 };
+
+// individuals.csv of `doac identify` read as: query individual key (a
+// member) -> the name it is exported under (the gallery individual where
+// identify tied one, else the merged individual's id). Throws doac::Error
+// naming the file (and line) when it cannot be read, lacks the columns
+// individual, members and gallery_individual, or lists a member twice.
+std::map<std::string, std::string> ReadMergedIndividuals(const std::string& path);
+
+// Renames every capture's individual to its merged one: from
+// cfg.individuals_csv, else from each run folder's identify/individuals.csv
+// (throws doac::Error naming a file that is bad, or two files that name one
+// member differently). Captures no file lists keep their individual.
+void ApplyMergedIndividuals(const std::vector<std::string>& runs, const ExportConfig& cfg,
+                            std::vector<ExportCapture>* caps);
 
 // Every capture record under `runs` (a record file, or a folder searched
 // recursively for captures/*.json), each capture once, sorted by key.

@@ -445,5 +445,97 @@ TEST(Export, DefaultYamlMatchesBuiltInDefaults) {
   EXPECT_EQ(q.edge_margin_px, r.edge_margin_px);
 }
 
+// --- The individuals `doac identify` merged (individuals.csv) --------------
+
+// identify found tracks 1 and 2 of mission m1 to be one zebra, not in the
+// gallery, and track 3 to be the gallery's Z7.
+const char kIndividualsCsv[] =
+    "individual,members,photos,gallery_individual,supporting_photos,score,inliers,evidence\n"
+    "m1/1,m1/1 m1/2,2,,0,0.9000,80,\"merged: m1/2 matches m1/1 with 80 inliers\"\n"
+    "m1/3,m1/3,1,zebra-Z7,1,0.9500,90,\"1 of 1 photos match zebra-Z7, verified\"\n";
+
+void WriteIdentified(const std::string& run) {
+  WriteRun(run, "m1", {{1, Pose::kLeft, 0.9}, {2, Pose::kLeft, 0.6}, {3, Pose::kRight, 0.7}});
+  fs::create_directories(run + "/identify");
+  WriteFileAtomic(run + "/identify/individuals.csv", kIndividualsCsv);
+}
+
+std::map<std::string, std::set<std::string>> CocoIndividuals(const std::string& out) {
+  std::map<std::string, std::set<std::string>> ids;  // tracking id -> individual ids
+  const Json j = Load(out + "/annotations.json");
+  for (const Json& a : j["annotations"]) {
+    ids[a["tracking_id"].get<std::string>()].insert(a["individual_ids"][0].get<std::string>());
+  }
+  return ids;
+}
+
+TEST(Export, CarriesTheIndividualsIdentifyMergedAndTiedToTheGallery) {
+  const std::string d = Scratch();
+  WriteIdentified(d + "/run");
+  // Found beside the captures (RUN/identify/individuals.csv).
+  Export({d + "/run"}, ExportFormat::kCoco, Cfg(), d + "/coco");
+  const auto ids = CocoIndividuals(d + "/coco");
+  ASSERT_EQ(ids.size(), 2u);
+  EXPECT_EQ(ids.at("m1/1"), std::set<std::string>{DoacUuid("individual/m1/1")});
+  EXPECT_EQ(ids.at("zebra-Z7"), std::set<std::string>{DoacUuid("individual/zebra-Z7")});
+  // Wildbook: one encounter per merged individual, the gallery's name on it.
+  Export({d + "/run"}, ExportFormat::kWildbook, Cfg(), d + "/wb");
+  const Json rows = Load(d + "/wb/wildbook-rows-0001.json")["rows"];
+  ASSERT_EQ(rows.size(), 2u);
+  std::set<std::string> named;
+  for (const Json& r : rows) {
+    named.insert(r["fields"]["MarkedIndividual.individualID"].get<std::string>());
+  }
+  EXPECT_EQ(named, (std::set<std::string>{"m1/1", "zebra-Z7"}));
+  // LCA's tracking ids are the merged ones.
+  Export({d + "/run"}, ExportFormat::kLca, Cfg(), d + "/lca");
+  const std::string lca = ReadFile(d + "/lca/annotations.csv");
+  EXPECT_EQ(lca.find(",m1/2,"), std::string::npos);
+  EXPECT_NE(lca.find(",zebra-Z7,"), std::string::npos);
+  // The best K are picked per merged individual and flank: one left frame.
+  ExportConfig one = Cfg();
+  one.frames_per_flank = 1;
+  EXPECT_EQ(Export({d + "/run"}, ExportFormat::kLca, one, d + "/best").captures_exported, 2);
+  // Without identify's table every track is its own individual.
+  fs::remove_all(d + "/run/identify");
+  Export({d + "/run"}, ExportFormat::kCoco, Cfg(), d + "/plain");
+  EXPECT_EQ(CocoIndividuals(d + "/plain").size(), 3u);
+}
+
+TEST(Export, IndividualsFlagNamesTheTableAndBadTablesAreRefused) {
+  const std::string d = Scratch();
+  WriteRun(d + "/run", "m1", {{1, Pose::kLeft, 0.9}, {2, Pose::kLeft, 0.6}});
+  WriteFileAtomic(d + "/ind.csv", kIndividualsCsv);
+  ExportConfig c = Cfg();
+  c.individuals_csv = d + "/ind.csv";
+  Export({d + "/run"}, ExportFormat::kCoco, c, d + "/out");
+  EXPECT_EQ(CocoIndividuals(d + "/out").size(), 1u);
+  // Bad tables: one line naming the file, nothing written.
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"individual,photos\nm1/1,2\n", "no column \"members\""},
+      {"individual,members,gallery_individual\nm1/1,m1/1 m1/2,\nm1/3,m1/2,\n", ":3: member m1/2"},
+      {"individual,members,gallery_individual\nm1/1,,\n", "has no members"},
+  };
+  for (size_t i = 0; i < bad.size(); ++i) {
+    const std::string f = d + "/bad" + std::to_string(i) + ".csv";
+    WriteFileAtomic(f, bad[i].first);
+    c.individuals_csv = f;
+    const std::string out = d + "/bad-out" + std::to_string(i);
+    try {
+      Export({d + "/run"}, ExportFormat::kCoco, c, out);
+      ADD_FAILURE() << bad[i].first;
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.rfind(f, 0), 0u) << m;
+      EXPECT_NE(m.find(bad[i].second), std::string::npos) << m;
+      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    }
+    EXPECT_FALSE(fs::exists(out));
+  }
+  c.individuals_csv = d + "/missing.csv";
+  EXPECT_THROW(Export({d + "/run"}, ExportFormat::kCoco, c, d + "/missing-out"), Error);
+  EXPECT_FALSE(fs::exists(d + "/missing-out"));
+}
+
 }  // namespace
 }  // namespace doac

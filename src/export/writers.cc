@@ -105,6 +105,8 @@ std::vector<Encounter> Encounters(const std::vector<ExportCapture>& caps, const 
     const ExportCapture& first = *e.photos.front();
     const SpeciesNames& sp = SpeciesOf(first, cfg);
     Fields& f = e.fields;
+    // The individual `doac identify` found (Wildbook's MarkedIndividual).
+    if (!first.track_individual.empty()) f.emplace_back("MarkedIndividual.individualID", ind);
     f.emplace_back("Encounter.genus", sp.genus);
     f.emplace_back("Encounter.specificEpithet", sp.specific_epithet);
     for (const ExportCapture* p : e.photos) {
@@ -313,6 +315,7 @@ ExportSummary Export(const std::vector<std::string>& runs, ExportFormat format,
   }
   ExportSummary sum;
   std::vector<ExportCapture> all = ReadCaptures(runs);
+  ApplyMergedIndividuals(runs, cfg, &all);  // before the best per individual are picked
   sum.captures_read = static_cast<int>(all.size());
   if (all.empty()) {  // an empty annotations.json helps no one
     const std::string who = runs.size() == 1 ? runs[0] + ": holds no capture record"
