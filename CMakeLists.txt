@@ -151,7 +151,9 @@ pkg_check_modules(XLSXWRITER REQUIRED IMPORTED_TARGET xlsxwriter)
 doac_library(doac_export src/export doac_media doac_core PkgConfig::XLSXWRITER)
 # Telling individuals apart by their coats: `doac identify` (docs/identify.md).
 # Its appearance service answers the mission's on-board questions (mission/appearance.h).
-doac_library(doac_identify src/identify doac_export doac_mission doac_media doac_core ${OpenCV_LIBS})
+# --model runs an embedding model through perception's torch-free Embedder.
+doac_library(doac_identify src/identify doac_export doac_mission doac_perception doac_media
+             doac_core ${OpenCV_LIBS})
 # The simulator's re-ID metric (eval/reid_sim.h) identifies with it, and the
 # mission loop asks its appearance service (identify/appearance_service.h).
 target_link_libraries(doac_eval PUBLIC doac_identify)

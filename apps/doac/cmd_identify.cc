@@ -19,6 +19,8 @@ struct Args {
   std::string gallery, out;
   int top_k = 5;
   int min_inliers = MatcherConfig{}.min_inliers;
+  std::string model, device = "cpu";
+  double min_similarity = EmbeddingConfig{}.min_similarity;
 };
 
 void Setup(CLI::App& app) {
@@ -36,7 +38,16 @@ void Setup(CLI::App& app) {
   sub->add_option("--top-k", a->top_k, "gallery individuals listed per query photo (default 5)");
   sub->add_option("--min-inliers", a->min_inliers,
                   "RANSAC inliers a match needs (default " + std::to_string(a->min_inliers) + ")");
+  sub->add_option("--model", a->model,
+                  "TorchScript embedding model (e.g. an exported MegaDescriptor): cosine "
+                  "similarity of its embeddings instead of RootSIFT keypoints");
+  sub->add_option("--min-similarity", a->min_similarity,
+                  "with --model: the cosine similarity a match needs (default 0.5)");
+  sub->add_option("--device", a->device, "with --model: cpu, cuda or cuda:N (default cpu)");
   sub->callback([a] {
+    if (!(a->min_similarity >= -1 && a->min_similarity <= 1)) {
+      throw Error("--min-similarity " + std::to_string(a->min_similarity) + ": must be in [-1, 1]");
+    }
     if (a->top_k < 1) throw Error("--top-k " + std::to_string(a->top_k) + ": must be at least 1");
     if (a->min_inliers < 4) {
       throw Error("--min-inliers " + std::to_string(a->min_inliers) +
@@ -48,6 +59,9 @@ void Setup(CLI::App& app) {
     IdentifyConfig cfg;
     cfg.top_k = a->top_k;
     cfg.matcher.min_inliers = a->min_inliers;
+    cfg.embedding.model = a->model;
+    cfg.embedding.min_similarity = a->min_similarity;
+    cfg.embedding.embedder.device = a->device;
     const std::vector<Photo> gallery = ReadGalleryPhotos(a->gallery);
     const std::vector<Photo> queries = ReadQueryPhotos(a->queries);
     const IdentifyResult r = IdentifyPhotos(queries, gallery, cfg);

@@ -404,8 +404,9 @@ Schema Build() {
       "On-board appearance check (orbit herd survey): a newly rostered animal's crop is matched "
       "(RootSIFT, off the control thread) against the flight's captures of the same flank, and "
       "a match merges it into the earlier individual.");
-  key(Bool("mission.appearance.enabled", true,
-           "ask the matcher whether a new individual is one already photographed"));
+  key(Bool("mission.appearance.enabled", false,
+           "ask the matcher whether a new individual is one already photographed (off: in the "
+           "simulated herd it merged few duplicates for no gain in flanks; notes/issue-23.md)"));
   key(Num("mission.appearance.min_box_px", 150, In(0, 100000), kPx,
           "a question's crop must be at least this big (smaller side)"));
   key(Num("mission.appearance.interval_s", 2.0, In(0, 3600), kS,

@@ -138,6 +138,9 @@ SimAggregate Aggregate(const std::vector<SimEpisodeMetrics>& eps) {
     }
     a.appearance_questions += e.appearance_questions;
     a.appearance_verdicts += e.appearance_verdicts;
+    a.appearance_worker_s += e.appearance_worker_s;
+    a.appearance_max_question_ms =
+        std::max(a.appearance_max_question_ms, e.appearance_max_question_ms);
   }
   if (with_roster > 0) a.roster_individuals_per_flight = rostered / with_roster;
   const double n_eps = static_cast<double>(eps.size());
@@ -238,6 +241,8 @@ Json AggregateJson(const SimAggregate& a) {
   j["roster_individuals_per_flight"] = opt(a.roster_individuals_per_flight);
   j["appearance_questions"] = a.appearance_questions;
   j["appearance_verdicts"] = a.appearance_verdicts;
+  j["appearance_worker_s"] = a.appearance_worker_s;
+  j["appearance_max_question_ms"] = a.appearance_max_question_ms;
   j["positions"] = a.positions;
   j["position_error_median_m"] = opt(a.position_error_median_m);
   j["position_error_p90_m"] = opt(a.position_error_p90_m);

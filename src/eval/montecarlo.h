@@ -68,6 +68,7 @@ struct SimAggregate {
   // where no episode kept a roster), appearance questions and verdicts.
   double roster_individuals_per_flight = -1;
   int appearance_questions = 0, appearance_verdicts = 0;
+  double appearance_worker_s = 0, appearance_max_question_ms = 0;  // sum; the slowest
   SimReid reid;
   double speedup() const { return cpu_seconds > 0 ? sim_seconds / cpu_seconds : 0; }
 };

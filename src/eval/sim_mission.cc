@@ -137,6 +137,8 @@ SimEpisodeResult FlySimEpisode(const SimEpisodeSpec& spec, SimPlant* plant,
     const AppearanceStats st = appearance->stats();
     m.appearance_questions = st.asked;
     m.appearance_verdicts = static_cast<int>(mr.appearance_verdicts);
+    m.appearance_worker_s = st.worker_ms / 1000.0;
+    m.appearance_max_question_ms = st.max_query_ms;
   }
   res.captures = truth.captures();
   res.mission = mr;

@@ -77,6 +77,7 @@ struct SimEpisodeMetrics {
   // -1 without a roster), and the appearance check's questions and merges.
   int roster_individuals = -1;
   int appearance_questions = 0, appearance_verdicts = 0;
+  double appearance_worker_s = 0, appearance_max_question_ms = 0;  // the matcher's thread
 };
 
 struct SimEpisodeResult {

@@ -2,8 +2,10 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
@@ -47,25 +49,49 @@ IdentifyResult IdentifyPhotos(const std::vector<Photo>& queries, const std::vect
                               const IdentifyConfig& cfg) {
   if (queries.empty()) throw Error("identify: no query photos");
   if (gallery.empty()) throw Error("identify: no gallery photos");
+  // Query photo i against the gallery (or, `own`, against the other query
+  // individuals), by keypoints or by embeddings.
+  std::function<std::vector<Match>(size_t i, bool own, int k, const std::string& exclude)> match;
   std::vector<Features> qf, gf;
-  for (const Photo& p : gallery) gf.push_back(PhotoFeatures(p, cfg.features));
-  for (const Photo& p : queries) qf.push_back(PhotoFeatures(p, cfg.features));
+  std::vector<std::vector<float>> qe, ge;
+  std::unique_ptr<Gallery> g, qg;
+  std::unique_ptr<Embedder> model;
+  const bool embed = !cfg.embedding.model.empty();
+  if (embed) {
+    model = LoadEmbedder(cfg.embedding.model, cfg.embedding.embedder);
+    ge = EmbedPhotos(model.get(), gallery);
+    qe = EmbedPhotos(model.get(), queries);
+    match = [&](size_t i, bool own, int k, const std::string& exclude) {
+      return IdentifyByEmbedding(own ? queries : gallery, own ? qe : ge, qe[i], queries[i].flank,
+                                 cfg.embedding.min_similarity, k, exclude);
+    };
+  } else {
+    for (const Photo& p : gallery) gf.push_back(PhotoFeatures(p, cfg.features));
+    for (const Photo& p : queries) qf.push_back(PhotoFeatures(p, cfg.features));
+    g = BuildGallery(gallery, gf, cfg.gallery);
+    qg = BuildGallery(queries, qf, cfg.gallery);
+    match = [&](size_t i, bool own, int k, const std::string& exclude) {
+      return Identify(own ? *qg : *g, qf[i], queries[i].flank, cfg.matcher, k, exclude);
+    };
+  }
   IdentifyResult r;
-  const std::unique_ptr<Gallery> g = BuildGallery(gallery, gf, cfg.gallery);
   r.gallery_photos = static_cast<int>(gallery.size());
-  r.gallery_individuals = g->individuals();
+  {
+    std::set<std::string> inds;
+    for (const Photo& p : gallery) inds.insert(p.individual);
+    r.gallery_individuals = static_cast<int>(inds.size());
+  }
 
   // Against the gallery.
-  std::vector<const Match*> rank1(queries.size(), nullptr);
   for (size_t i = 0; i < queries.size(); ++i) {
-    const std::vector<Match> ms = Identify(*g, qf[i], queries[i].flank, cfg.matcher, cfg.top_k);
+    const std::vector<Match> ms = match(i, false, cfg.top_k, "");
     for (size_t k = 0; k < ms.size(); ++k) {
       MatchRow row{queries[i].name,
                    queries[i].individual,
                    queries[i].flank,
                    static_cast<int>(k) + 1,
                    ms[k],
-                   ms[k].photo >= 0 ? g->photos()[ms[k].photo].name : ""};
+                   ms[k].photo >= 0 ? gallery[ms[k].photo].name : ""};
       r.matches.push_back(std::move(row));
     }
   }
@@ -78,15 +104,13 @@ IdentifyResult IdentifyPhotos(const std::vector<Photo>& queries, const std::vect
   UnionFind uf;
   std::map<std::pair<std::string, std::string>, int> link_inliers;
   for (const Photo& p : queries) uf.Add(p.individual);
-  const std::unique_ptr<Gallery> qg = BuildGallery(queries, qf, cfg.gallery);
   for (size_t i = 0; i < queries.size(); ++i) {
-    for (const Match& m : Identify(*qg, qf[i], queries[i].flank, cfg.matcher,
-                                   cfg.matcher.verify_top, queries[i].individual)) {
+    for (const Match& m : match(i, true, cfg.matcher.verify_top, queries[i].individual)) {
       if (!m.verified) continue;
       uf.Union(queries[i].individual, m.individual);
       auto key = std::minmax(queries[i].individual, m.individual);
       int& best = link_inliers[{key.first, key.second}];
-      best = std::max(best, m.inliers);
+      best = std::max(best, embed ? static_cast<int>(std::lround(1000 * m.lnbnn)) : m.inliers);
     }
   }
 
@@ -136,8 +160,10 @@ IdentifyResult IdentifyPhotos(const std::vector<Photo>& queries, const std::vect
         }
       }
       ev = std::to_string(best->votes) + " of " + std::to_string(mi.photos) + " photos match " +
-           mi.gallery_individual + " at rank 1 (best " + std::to_string(best->inliers) +
-           " inliers)";
+           mi.gallery_individual + " at rank 1 (best " +
+           (embed ? "similarity " + Fixed(mi.best_score, 3)
+                  : std::to_string(best->inliers) + " inliers") +
+           ")";
       if (tally.size() > 1) {
         ev += "; also matched:";
         for (const auto& [ind, t] : tally) {
@@ -149,7 +175,9 @@ IdentifyResult IdentifyPhotos(const std::vector<Photo>& queries, const std::vect
     }
     for (const auto& [pair, inl] : link_inliers) {
       if (uf.Find(pair.first) == mi.id) {
-        ev += "; " + pair.first + " = " + pair.second + " (" + std::to_string(inl) + " inliers)";
+        ev += "; " + pair.first + " = " + pair.second + " (" +
+              (embed ? "similarity " + Fixed(inl / 1000.0, 3) : std::to_string(inl) + " inliers") +
+              ")";
       }
     }
     mi.evidence = ev;

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "identify/embedding_match.h"
 #include "identify/matcher.h"
 #include "identify/photos.h"
 
@@ -27,6 +28,9 @@ struct IdentifyConfig {
   GalleryConfig gallery;
   MatcherConfig matcher;
   int top_k = 5;  // rows per query photo in matches.csv
+  // With embedding.model: appearance embeddings instead of keypoints
+  // (identify/embedding_match.h), for the gallery and the query-query merge.
+  EmbeddingConfig embedding;
 };
 
 struct MatchRow {
@@ -55,7 +59,8 @@ struct IdentifyResult {
 };
 
 // Decodes every photo (throws doac::Error naming a damaged image), then
-// matches. `queries` and `gallery` must not be empty.
+// matches. `queries` and `gallery` must not be empty. With an embedding
+// model the model is loaded first (doac::Error naming it when refused).
 IdentifyResult IdentifyPhotos(const std::vector<Photo>& queries, const std::vector<Photo>& gallery,
                               const IdentifyConfig& cfg);
 

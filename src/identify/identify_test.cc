@@ -6,13 +6,17 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/atomic_file.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "export/export.h"
 #include "identify/test_photos.h"
 #include "media/capture_writer.h"
+#include "perception/fixture_models.h"
 
 namespace doac {
 namespace {
@@ -203,6 +207,69 @@ TEST(IdentifyTest, PhotoNamesGiveIndividualAndFlank) {
   EXPECT_EQ(f, FlankGroup::kRight);
   EXPECT_FALSE(ParsePhotoName("zebra", &ind, &f));
   EXPECT_FALSE(ParsePhotoName("_left_1", &ind, &f));
+}
+
+// --- --model: an embedding model instead of keypoints ----------------------
+
+// A flat colour with a little noise (BGR), as a crop.
+cv::Mat Colour(cv::Scalar bgr, int seed) {
+  cv::Mat img(120, 160, CV_8UC3, bgr), noise(120, 160, CV_8UC3);
+  cv::theRNG().state = seed;
+  cv::randu(noise, 0, 20);
+  return img + noise;
+}
+
+TEST(IdentifyTest, AnEmbeddingModelMatchesByCosineWithinTheFlankAndMergesQueries) {
+  const std::string dir = Scratch();
+  WriteColourEmbedder(dir + "/colour.torchscript");
+  const std::string g = dir + "/gallery", q = dir + "/queries";
+  WriteImage(g + "/red-one_left_a.jpg", Colour({30, 30, 200}, 1));
+  WriteImage(g + "/green-two_left_a.jpg", Colour({30, 200, 30}, 2));
+  WriteImage(g + "/blue-three_right_a.jpg", Colour({200, 30, 30}, 3));
+  WriteImage(q + "/q1_left_a.jpg", Colour({40, 40, 190}, 4));  // red
+  WriteImage(q + "/q2_left_a.jpg", Colour({190, 40, 40}, 5));  // blue, but a left flank
+  WriteImage(q + "/q3_left_b.jpg", Colour({35, 45, 210}, 6));  // red again
+  IdentifyConfig cfg;
+  cfg.embedding.model = dir + "/colour.torchscript";
+  const IdentifyResult r = IdentifyPhotos(ReadQueryPhotos({q}), ReadGalleryPhotos(g), cfg);
+  std::map<std::string, const MatchRow*> rank1;
+  for (const MatchRow& m : r.matches) {
+    if (m.rank == 1) rank1[m.query_individual] = &m;
+    EXPECT_NE(m.match.individual, "blue-three");  // a right flank, never compared
+  }
+  ASSERT_EQ(rank1.size(), 3u);
+  EXPECT_EQ(rank1["q1"]->match.individual, "red-one");
+  EXPECT_TRUE(rank1["q1"]->match.verified);
+  EXPECT_GT(rank1["q1"]->match.score, 0.9);
+  EXPECT_FALSE(rank1["q2"]->match.verified);
+  WriteIdentifyResult(r, dir + "/out");
+  // individuals.csv as `doac export` reads it: q1 and q3 are one animal,
+  // red-one of the gallery; q2 is nobody known.
+  const std::map<std::string, std::string> names =
+      ReadMergedIndividuals(dir + "/out/individuals.csv");
+  EXPECT_EQ(names.at("q1"), "red-one");
+  EXPECT_EQ(names.at("q3"), "red-one");
+  EXPECT_EQ(names.at("q2"), "q2");
+}
+
+TEST(IdentifyTest, RefusesAModelThatIsNotAnEmbeddingModelNamingIt) {
+  const std::string dir = Scratch();
+  const std::string g = WriteGallery(dir);
+  std::ofstream(dir + "/junk.torchscript") << "not a model";
+  WriteColourEmbedder(dir + "/shape.torchscript", 32, 3);
+  for (const std::string m :
+       {dir + "/junk.torchscript", dir + "/shape.torchscript", dir + "/missing.torchscript"}) {
+    IdentifyConfig cfg;
+    cfg.embedding.model = m;
+    try {
+      IdentifyPhotos(ReadGalleryPhotos(g), ReadGalleryPhotos(g), cfg);
+      ADD_FAILURE() << m;
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind(m, 0), 0u) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+  }
 }
 
 }  // namespace

@@ -36,7 +36,10 @@ class TrackedScene;
 
 // Section mission.appearance.
 struct AppearanceConfig {
-  bool enabled = true;
+  // Off by default: in the simulated herd it merged ~3 duplicate entries a
+  // flight for no measurable gain in flanks (notes/issue-23.md), and the
+  // simulator renders and matches every question (12x the wall time).
+  bool enabled = false;
   double min_box_px = 150;  // a crop's smaller side must be at least this (pixels)
   double interval_s = 2.0;  // between two questions about one individual's flank
   int max_queries = 4;      // questions per individual and flank, at most

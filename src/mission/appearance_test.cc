@@ -33,6 +33,12 @@ struct Herd {
   }
 };
 
+AppearanceConfig On() {
+  AppearanceConfig c;
+  c.enabled = true;
+  return c;
+}
+
 const Detection kLeftZebra = Det(BoxAt(1920, 1200, 400, 250), Pose::kLeft);
 
 TEST(HerdRoster, MergeHandsTracksFlanksAndPositionToTheEarlierEntry) {
@@ -103,7 +109,7 @@ TEST(AppearanceAsker, AsksAboutANewEntryShowingAFlankAnEarlierOneHasBeenPhotogra
   Herd h;
   for (int i = 0; i < 20; ++i) h.Step({kLeftZebra});
   for (int i = 0; i < 60; ++i) h.Step({});
-  AppearanceAsker asker(AppearanceConfig{});
+  AppearanceAsker asker(On());
   std::vector<AppearanceQuery> q;
   // Entry 1 has no capture yet: nothing to compare with.
   for (int i = 0; i < 20; ++i) {
@@ -132,7 +138,7 @@ TEST(AppearanceAsker, NeverComparesAcrossFlanksOrWithAnAnimalInSight) {
   for (int i = 0; i < 20; ++i) h.Step({kLeftZebra});
   h.roster.Captured(1, Pose::kLeft, 0.8, h.t);
   for (int i = 0; i < 60; ++i) h.Step({});
-  AppearanceAsker asker(AppearanceConfig{});
+  AppearanceAsker asker(On());
   std::vector<AppearanceQuery> q;
   // The new entry shows its right flank: entry 1 has only a left one.
   for (int i = 0; i < 20; ++i) {
@@ -158,7 +164,7 @@ TEST(AppearanceAsker, SmallBoxesAndADisabledCheckAskNothingAndQuestionsAreBounde
     for (int i = 0; i < 20; ++i) h.Step({z});
     h.roster.Captured(1, Pose::kLeft, 0.8, h.t);
     for (int i = 0; i < 60; ++i) h.Step({});
-    AppearanceConfig c;
+    AppearanceConfig c = On();
     c.enabled = variant != 2;
     c.interval_s = 0;
     c.max_queries = 3;
@@ -180,8 +186,9 @@ TEST(AppearanceConfig, RefusesBadValuesNamingTheKey) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("mission.appearance.min_score"), std::string::npos);
   }
-  EXPECT_FALSE(
-      AppearanceConfigFromConfig({{"mission", {{"appearance", {{"enabled", false}}}}}}).enabled);
+  EXPECT_FALSE(AppearanceConfigFromConfig(Json::object()).enabled);  // off unless asked
+  EXPECT_TRUE(
+      AppearanceConfigFromConfig({{"mission", {{"appearance", {{"enabled", true}}}}}}).enabled);
 }
 
 }  // namespace

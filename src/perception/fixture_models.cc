@@ -182,4 +182,25 @@ void WriteRandomVitCheckpoint(const std::string& path, uint64_t seed, int depth)
   SaveVitCheckpoint(w, path, opts);
 }
 
+void WriteColourEmbedder(const std::string& path, int input_size, int output_dims) {
+  if (input_size < 8 || input_size % 2) throw Error(path + ": input_size must be even, >= 8");
+  torch::jit::Module m("ColourEmbedder");
+  m.register_attribute("extra_dims", c10::IntType::get(), output_dims - 2);
+  m.define(R"JIT(
+def forward(self, x):
+    h = x.size(2) // 2
+    w = x.size(3) // 2
+    q = [x[:, :, :h, :w], x[:, :, :h, w:], x[:, :, h:, :w], x[:, :, h:, w:]]
+    parts = []
+    for p in q:
+        c = p.mean([2, 3])
+        parts.append(c - c.mean(1, keepdim=True))
+    y = torch.cat(parts, 1)
+    for i in range(self.extra_dims):
+        y = y.unsqueeze(-1)
+    return y
+)JIT");
+  SaveModule(m, path, {{"doac.json", "{\"input_size\": " + std::to_string(input_size) + "}"}});
+}
+
 }  // namespace doac

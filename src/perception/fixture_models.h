@@ -84,6 +84,14 @@ void WriteRandomVitClassifier(const std::string& path, uint64_t seed = 0, int de
 // DINOv2 backend loads.
 void WriteRandomVitCheckpoint(const std::string& path, uint64_t seed = 0, int depth = 12);
 
+// An embedding model for `doac identify --model` (perception/embedder.h):
+// input float [N,3,S,S], output [N,12]: the mean of each channel over each
+// quarter of the crop, less the mean of the three channels there, so crops
+// of different colours point different ways. input_size S goes into
+// doac.json. `output_dims` other than 2 makes a model of the wrong shape
+// (output [N,12,1] and so on), for the load-time checks.
+void WriteColourEmbedder(const std::string& path, int input_size = 32, int output_dims = 2);
+
 }  // namespace doac
 
 #endif  // DOAC_PERCEPTION_FIXTURE_MODELS_H_

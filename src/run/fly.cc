@@ -204,7 +204,16 @@ FlySummary RunFly(const FlyOptions& opts) {
   const double t0 = source.Now();
   FlightLog log(opts, &source, v, t0);
 
+  // The appearance check (mission.appearance): matched on its own thread,
+  // never waited for.
+  AppearanceServiceConfig appearance_cfg;
+  appearance_cfg.check = AppearanceConfigFromConfig(opts.config);
+  std::unique_ptr<AppearanceService> appearance;
+  if (appearance_cfg.check.enabled)
+    appearance = std::make_unique<AppearanceService>(appearance_cfg);
+
   MissionLoopOptions lo;
+  lo.appearance = appearance.get();
   lo.make_controller = [&]() -> std::unique_ptr<Controller> {
     if (first) return std::move(first);
     return MakeController(opts.profile, opts.config);
