@@ -171,6 +171,19 @@ mission:
     heading_smoothing_s: 1.5      # time constant of each individual's heading (circular running mean of its poses); s in [0, 3600]
     position_smoothing: 0.3       # weight of each new ground fix in an individual's position; in (0, 1]
 
+  # On-board appearance check (orbit herd survey): a newly rostered animal's crop is
+  # matched (RootSIFT, off the control thread) against the flight's captures of the same
+  # flank, and a match merges it into the earlier individual.
+  appearance:
+    enabled: false                # ask the matcher whether a new individual is one already photographed (off: in the simulated herd it merged few duplicates for no gain in flanks; notes/issue-23.md)
+    min_box_px: 150.0             # a question's crop must be at least this big (smaller side); px in [0, 100000]
+    interval_s: 2.0               # between two questions about one individual's flank; s in [0, 3600]
+    max_queries: 4                # questions per individual and flank, at most; in [0, 1000]
+    max_references: 3             # capture crops kept per individual and flank; in [1, 1000]
+    max_pending: 8                # questions waiting for the matcher; more are dropped; in [1, 1000]
+    min_inliers: 40               # a match needs this many RANSAC inliers...; in [4, 100000]
+    min_score: 0.5                # ...and this calibrated score (identify/matcher.h); in [0, 1]
+
   # Baseline track (herd tracking); it also uses mission.orbit.standoff_m and the orbit
   # speed limits.
   track:
@@ -336,6 +349,7 @@ vehicle:
 sim:
   duration_s: 120.0               # flight seconds per episode; s in (0, 86400]
   fps: 30.0                       # camera / controller rate; Hz in [1, 240]
+  appearance_latency_s: 0.5       # the appearance check's verdicts reach the controller this long after each question (mission.appearance; fixed, so that runs repeat); s in [0, 3600]
   restart_when_done: false        # true: a finished controller (paper: first capture) starts afresh; false: it hovers
   paper_yaw_scale: 2.0            # rad/s of one unit of the paper's yaw (0.15 -> 0.3 rad/s); rad/s in [0, 100]
   paper_forward_scale: 20.0       # m/s of one unit of the paper's forward (0.10 -> 2 m/s); m/s in [0, 1000]

@@ -257,7 +257,7 @@ TEST(IdentifyTest, RefusesAModelThatIsNotAnEmbeddingModelNamingIt) {
   const std::string g = WriteGallery(dir);
   std::ofstream(dir + "/junk.torchscript") << "not a model";
   WriteColourEmbedder(dir + "/shape.torchscript", 32, 3);
-  for (const std::string m :
+  for (const std::string& m :
        {dir + "/junk.torchscript", dir + "/shape.torchscript", dir + "/missing.torchscript"}) {
     IdentifyConfig cfg;
     cfg.embedding.model = m;

@@ -72,5 +72,30 @@ TEST(IdentifyCliTest, RefusesADamagedRecordNamingIt) {
                 d + "/run/captures/capture_000001_id1.json: not valid JSON", d + "/out");
 }
 
+TEST(IdentifyCliTest, RefusesAModelThatIsNotTorchScriptNamingIt) {
+  const std::string d = Scratch();
+  WriteFileAtomic(d + "/gallery/zebra-1_left_a.jpg", "not decoded before the model loads");
+  WriteFileAtomic(d + "/photos/q_left_a.jpg", "nor this");
+  WriteFileAtomic(d + "/m.torchscript", "not a model");
+  ExpectRefused("identify " + d + "/photos --gallery " + d + "/gallery --out " + d +
+                    "/out --model " + d + "/m.torchscript",
+                d + "/m.torchscript: ", d + "/out");
+  ExpectRefused("identify " + d + "/photos --gallery " + d + "/gallery --out " + d +
+                    "/out --min-similarity 2",
+                "--min-similarity 2", d + "/out");
+}
+
+TEST(IdentifyCliTest, ExportRefusesABadIndividualsTableNamingIt) {
+  const std::string d = Scratch();
+  fs::create_directories(d + "/run/captures");
+  WriteFileAtomic(d + "/ind.csv", "individual,photos\nm1/1,2\n");
+  ExpectRefused(
+      "export " + d + "/run --to coco --out " + d + "/out --individuals " + d + "/ind.csv",
+      d + "/ind.csv: no column \"members\"", d + "/out");
+  ExpectRefused(
+      "export " + d + "/run --to coco --out " + d + "/out --individuals " + d + "/none.csv",
+      d + "/none.csv: no such individuals.csv file", d + "/out");
+}
+
 }  // namespace
 }  // namespace doac::testing
