@@ -85,5 +85,36 @@ TEST(Render, EveryScenarioManySeedsAnyViewpoint) {
   EXPECT_EQ(drawn, 5 * 5 * 4);
 }
 
+// The appearance check renders only the box it asks about: inside the clip
+// the picture is the whole frame's, pixel for pixel (coat, lighting, blur).
+TEST(Render, AClippedRenderEqualsTheWholeFrameInsideTheClip) {
+  World w(WorldConfigFromConfig(LoadScenario("herd")), 3);
+  CameraConfig cc;
+  cc.width = 1280;
+  cc.height = 720;
+  cc.hfov_deg = 30;
+  const Camera cam(cc);
+  int compared = 0;
+  const std::vector<Animal> animals = w.animals();
+  for (const Animal& a : animals) {
+    DroneState& d = w.mutable_drone();
+    d.pos = Eigen::Vector3d(a.pos.x() - 20, a.pos.y(), -10);
+    d.yaw = 0;
+    d.gimbal_pitch_deg = -25;
+    const cv::Mat full = RenderView(cam, d, w.animals(), w.bushes());
+    for (const AnimalView& v : cam.Observe(w)) {
+      if (!v.in_frame || v.box.w() < 40) continue;
+      const cv::Rect clip(cv::Point(static_cast<int>(v.box.x1), static_cast<int>(v.box.y1)),
+                          cv::Point(static_cast<int>(v.box.x2), static_cast<int>(v.box.y2)));
+      const cv::Mat part = RenderView(cam, d, w.animals(), w.bushes(), clip);
+      const cv::Rect in = clip & cv::Rect(0, 0, full.cols, full.rows);
+      EXPECT_EQ(cv::norm(full(in), part(in), cv::NORM_INF), 0) << "animal " << v.animal_id;
+      ++compared;
+    }
+    if (compared >= 3) break;
+  }
+  EXPECT_GE(compared, 3);
+}
+
 }  // namespace
 }  // namespace doac::sim
