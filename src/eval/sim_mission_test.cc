@@ -97,6 +97,32 @@ TEST(SimMission, DeterministicPerSeedAndJobsDoNotMatter) {
   }
 }
 
+// The on-board appearance check in the simulator: its questions are
+// rendered and matched off the loop thread, yet a run repeats exactly (each
+// verdict arrives sim.appearance_latency_s after its question), and the
+// roster's individuals are counted.
+TEST(SimMission, TheAppearanceCheckRepeatsAndCountsTheRoster) {
+  const Json on = SimMissionConfig(Json::object(), sim::LoadScenario("herd"),
+                                   {"sim.duration_s=240", "mission.appearance.enabled=true"});
+  const auto a = RunMonteCarlo(on, "orbit", 1, 1, 1), b = RunMonteCarlo(on, "orbit", 1, 1, 1);
+  ASSERT_EQ(a.size(), 1u);
+  EXPECT_GT(a[0].appearance_questions, 0);
+  EXPECT_GT(a[0].roster_individuals, 0);
+  EXPECT_EQ(a[0].appearance_questions, b[0].appearance_questions);
+  EXPECT_EQ(a[0].appearance_verdicts, b[0].appearance_verdicts);
+  EXPECT_EQ(a[0].roster_individuals, b[0].roster_individuals);
+  EXPECT_EQ(a[0].captures, b[0].captures);
+  EXPECT_EQ(a[0].distance_flown_m, b[0].distance_flown_m);
+  // Off (the default): nothing asked; the roster is still counted.
+  const Json off =
+      SimMissionConfig(Json::object(), sim::LoadScenario("herd"), {"sim.duration_s=240"});
+  const auto c = RunMonteCarlo(off, "orbit", 1, 1, 1);
+  EXPECT_EQ(c[0].appearance_questions, 0);
+  EXPECT_GT(c[0].roster_individuals, 0);
+  const Json j = AggregateJson(Aggregate(c));
+  EXPECT_DOUBLE_EQ(j["roster_individuals_per_flight"].get<double>(), c[0].roster_individuals);
+}
+
 TEST(SimMission, WritesCapturesLogTrajectoryAndReport) {
   const std::string dir = std::string(DOAC_BINARY_DIR) + "/sim_mission_test_out";
   std::filesystem::remove_all(dir);
