@@ -139,6 +139,8 @@ SimAggregate Aggregate(const std::vector<SimEpisodeMetrics>& eps) {
     a.appearance_questions += e.appearance_questions;
     a.appearance_verdicts += e.appearance_verdicts;
     a.appearance_worker_s += e.appearance_worker_s;
+    a.appearance_merges += e.appearance_merges;
+    a.appearance_wrong_merges += e.appearance_wrong_merges;
     a.appearance_max_question_ms =
         std::max(a.appearance_max_question_ms, e.appearance_max_question_ms);
   }
@@ -242,6 +244,8 @@ Json AggregateJson(const SimAggregate& a) {
   j["appearance_questions"] = a.appearance_questions;
   j["appearance_verdicts"] = a.appearance_verdicts;
   j["appearance_worker_s"] = a.appearance_worker_s;
+  j["appearance_merges"] = a.appearance_merges;
+  j["appearance_wrong_merges"] = a.appearance_wrong_merges;
   j["appearance_max_question_ms"] = a.appearance_max_question_ms;
   j["positions"] = a.positions;
   j["position_error_median_m"] = opt(a.position_error_median_m);

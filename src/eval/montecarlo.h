@@ -69,6 +69,7 @@ struct SimAggregate {
   double roster_individuals_per_flight = -1;
   int appearance_questions = 0, appearance_verdicts = 0;
   double appearance_worker_s = 0, appearance_max_question_ms = 0;  // sum; the slowest
+  int appearance_merges = 0, appearance_wrong_merges = 0;          // by the truth of their captures
   SimReid reid;
   double speedup() const { return cpu_seconds > 0 ? sim_seconds / cpu_seconds : 0; }
 };

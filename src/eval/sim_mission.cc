@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <ctime>
+#include <map>
 
 #include "core/config_schema.h"
 #include "core/error.h"
@@ -132,6 +133,27 @@ SimEpisodeResult FlySimEpisode(const SimEpisodeSpec& spec, SimPlant* plant,
     m.roster_individuals = 0;
     for (const Json& r : mr.roster["individuals"])
       m.roster_individuals += !r.contains("merged_into");
+  }
+  if (mr.roster.is_object() && mr.roster.contains("individuals")) {
+    // The truth of every merge: the animal most captures of each entry show.
+    std::map<int, std::map<int, int>> seen;  // roster id -> true animal -> captures
+    const std::vector<SimCapture>& tc = truth.captures();
+    for (size_t i = 0; i < mr.captures.size() && i < tc.size(); ++i) {
+      if (tc[i].animal_id >= 0) ++seen[mr.captures[i].decision.individual][tc[i].animal_id];
+    }
+    auto animal = [&](int id) {
+      int best = -1, n = 0;
+      for (const auto& [a, k] : seen[id]) {
+        if (k > n) best = a, n = k;
+      }
+      return best;
+    };
+    for (const Json& r : mr.roster["individuals"]) {
+      if (!r.contains("merged_into")) continue;
+      ++m.appearance_merges;
+      const int a = animal(r["id"].get<int>()), b = animal(r["merged_into"].get<int>());
+      if (a >= 0 && b >= 0 && a != b) ++m.appearance_wrong_merges;
+    }
   }
   if (appearance) {
     const AppearanceStats st = appearance->stats();

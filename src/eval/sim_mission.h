@@ -78,6 +78,9 @@ struct SimEpisodeMetrics {
   int roster_individuals = -1;
   int appearance_questions = 0, appearance_verdicts = 0;
   double appearance_worker_s = 0, appearance_max_question_ms = 0;  // the matcher's thread
+  // Entries merged into another by the end, and of those the ones whose
+  // captures show another true animal than the entry they joined.
+  int appearance_merges = 0, appearance_wrong_merges = 0;
 };
 
 struct SimEpisodeResult {

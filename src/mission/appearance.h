@@ -40,13 +40,15 @@ struct AppearanceConfig {
   // flight for no measurable gain in flanks (notes/issue-23.md), and the
   // simulator renders and matches every question (12x the wall time).
   bool enabled = false;
-  double min_box_px = 150;  // a crop's smaller side must be at least this (pixels)
-  double interval_s = 2.0;  // between two questions about one individual's flank
-  int max_queries = 4;      // questions per individual and flank, at most
-  int max_references = 3;   // capture crops kept per individual and flank
-  int max_pending = 8;      // questions waiting for the matcher; more are dropped
-  int min_inliers = 40;     // a verdict needs this many verified inliers...
-  double min_score = 0.5;   // ...and at least this calibrated score
+  double min_box_px = 150;    // a crop's smaller side must be at least this (pixels)
+  double interval_s = 2.0;    // between two questions about one individual's flank
+  int max_queries = 4;        // questions per individual and flank, at most
+  int max_references = 3;     // capture crops kept per individual and flank
+  int max_pending = 8;        // questions waiting for the matcher; more are dropped
+  int min_inliers = 40;       // a verdict needs this many verified inliers...
+  double min_score = 0.5;     // ...and at least this calibrated score
+  bool from_captures = true;  // a capture of a flank is a question too (AskCaptured)
+  bool from_tracks = true;    // so are tracked views showing a flank (Ask)
 };
 AppearanceConfig AppearanceConfigFromConfig(const Json& config);
 
@@ -88,9 +90,18 @@ class AppearanceAsker {
   // and flank every interval_s, max_queries in all.
   void Ask(const HerdRoster& roster, const TrackedScene& scene, double t,
            std::vector<AppearanceQuery>* out);
+  // A capture of `individual`'s `flank` (box `box` of frame `frame_idx`)
+  // was decided this frame: with from_captures, the same question about
+  // that crop (the best view the flight gets), within the same limits.
+  void AskCaptured(const HerdRoster& roster, int individual, Pose flank, const Box& box,
+                   int64_t frame_idx, double t, std::vector<AppearanceQuery>* out);
   const AppearanceConfig& config() const { return cfg_; }
 
  private:
+  // The question about `id`'s `side` in `box`, when some candidate has a
+  // capture of that side and the limits allow; false otherwise.
+  bool Question(const HerdRoster& roster, int id, Pose side, int track_id, const Box& box,
+                int64_t frame_idx, double t, std::vector<AppearanceQuery>* out);
   struct Asked {
     int count = 0;
     double last_t = -1e18;

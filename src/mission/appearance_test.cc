@@ -178,6 +178,31 @@ TEST(AppearanceAsker, SmallBoxesAndADisabledCheckAskNothingAndQuestionsAreBounde
   }
 }
 
+TEST(AppearanceAsker, ACaptureOfANewEntryIsAQuestionToo) {
+  Herd h;
+  for (int i = 0; i < 20; ++i) h.Step({kLeftZebra});
+  h.roster.Captured(1, Pose::kLeft, 0.8, h.t);
+  for (int i = 0; i < 60; ++i) h.Step({});
+  for (int i = 0; i < 5; ++i) h.Step({kLeftZebra});
+  ASSERT_EQ(h.roster.entries().size(), 2u);
+  AppearanceConfig c = On();
+  c.from_tracks = false;
+  AppearanceAsker asker(c);
+  std::vector<AppearanceQuery> q;
+  asker.Ask(h.roster, h.scene, h.t, &q);  // tracked views: not asked about
+  EXPECT_TRUE(q.empty());
+  const Box b = BoxAt(1920, 1200, 380, 240);
+  asker.AskCaptured(h.roster, 2, Pose::kBackLeft, b, h.idx - 1, h.t, &q);
+  ASSERT_EQ(q.size(), 1u);
+  EXPECT_EQ(q[0].individual, 2);
+  EXPECT_EQ(q[0].flank, Pose::kLeft);
+  EXPECT_EQ(q[0].candidates, std::vector<int>{1});
+  EXPECT_EQ(q[0].box.x1, b.x1);
+  // A right-flank capture: entry 1 has no right flank to compare with.
+  asker.AskCaptured(h.roster, 2, Pose::kRight, b, h.idx - 1, h.t, &q);
+  EXPECT_EQ(q.size(), 1u);
+}
+
 TEST(AppearanceConfig, RefusesBadValuesNamingTheKey) {
   Json cfg = {{"mission", {{"appearance", {{"min_score", 2}}}}}};
   try {

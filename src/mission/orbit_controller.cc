@@ -286,7 +286,16 @@ ControlOutput OrbitController::Decide(double t) {
     OneAtATime(t, &out);
   }
   Opportunistic(t, &out);
-  if (herd_cfg_.enabled) appearance_.Ask(roster_, scene_, t, &out.appearance);
+  if (herd_cfg_.enabled) {  // the appearance check: captures first (the best views)
+    std::vector<const CaptureDecision*> caps;
+    if (out.capture) caps.push_back(&*out.capture);
+    for (const CaptureDecision& c : out.also_captured) caps.push_back(&c);
+    for (const CaptureDecision* c : caps) {
+      appearance_.AskCaptured(roster_, c->individual, c->pose, c->box, scene_.frame().frame_idx, t,
+                              &out.appearance);
+    }
+    appearance_.Ask(roster_, scene_, t, &out.appearance);
+  }
   out.cmd = LimitCommand(out.cmd, cfg_);
   last_cmd_ = out.cmd;
   last_t_ = t;
