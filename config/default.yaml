@@ -183,7 +183,7 @@ mission:
     max_pending: 8                # questions waiting for the matcher; more are dropped; in [1, 1000]
     min_inliers: 40               # a match needs this many RANSAC inliers...; in [4, 100000]
     min_score: 0.5                # ...and this calibrated score (identify/matcher.h); in [0, 1]
-    from_captures: true           # ask about the crop of every capture (the best view of an animal)
+    from_captures: false          # ask about the crop of every capture too (off: a third of its merges in the simulated herd joined two animals)
     from_tracks: true             # ask about tracked views that show a flank, before any capture
 
   # Baseline track (herd tracking); it also uses mission.orbit.standoff_m and the orbit

@@ -421,8 +421,9 @@ Schema Build() {
           "a match needs this many RANSAC inliers..."));
   key(Num("mission.appearance.min_score", 0.5, In(0, 1), "",
           "...and this calibrated score (identify/matcher.h)"));
-  key(Bool("mission.appearance.from_captures", true,
-           "ask about the crop of every capture (the best view of an animal)"));
+  key(Bool("mission.appearance.from_captures", false,
+           "ask about the crop of every capture too (off: a third of its merges in the "
+           "simulated herd joined two animals)"));
   key(Bool("mission.appearance.from_tracks", true,
            "ask about tracked views that show a flank, before any capture"));
 

@@ -40,15 +40,15 @@ struct AppearanceConfig {
   // flight for no measurable gain in flanks (notes/issue-23.md), and the
   // simulator renders and matches every question (12x the wall time).
   bool enabled = false;
-  double min_box_px = 150;    // a crop's smaller side must be at least this (pixels)
-  double interval_s = 2.0;    // between two questions about one individual's flank
-  int max_queries = 4;        // questions per individual and flank, at most
-  int max_references = 3;     // capture crops kept per individual and flank
-  int max_pending = 8;        // questions waiting for the matcher; more are dropped
-  int min_inliers = 40;       // a verdict needs this many verified inliers...
-  double min_score = 0.5;     // ...and at least this calibrated score
-  bool from_captures = true;  // a capture of a flank is a question too (AskCaptured)
-  bool from_tracks = true;    // so are tracked views showing a flank (Ask)
+  double min_box_px = 150;     // a crop's smaller side must be at least this (pixels)
+  double interval_s = 2.0;     // between two questions about one individual's flank
+  int max_queries = 4;         // questions per individual and flank, at most
+  int max_references = 3;      // capture crops kept per individual and flank
+  int max_pending = 8;         // questions waiting for the matcher; more are dropped
+  int min_inliers = 40;        // a verdict needs this many verified inliers...
+  double min_score = 0.5;      // ...and at least this calibrated score
+  bool from_captures = false;  // a capture of a flank is a question too (AskCaptured)
+  bool from_tracks = true;     // so are tracked views showing a flank (Ask)
 };
 AppearanceConfig AppearanceConfigFromConfig(const Json& config);
 
