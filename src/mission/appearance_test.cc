@@ -187,6 +187,7 @@ TEST(AppearanceAsker, ACaptureOfANewEntryIsAQuestionToo) {
   ASSERT_EQ(h.roster.entries().size(), 2u);
   AppearanceConfig c = On();
   c.from_tracks = false;
+  c.from_captures = true;  // off by default
   AppearanceAsker asker(c);
   std::vector<AppearanceQuery> q;
   asker.Ask(h.roster, h.scene, h.t, &q);  // tracked views: not asked about
