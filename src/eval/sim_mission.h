@@ -73,6 +73,14 @@ struct SimEpisodeMetrics {
   int herd_size = 0;
   double time_to_half_herd_s = -1, time_to_whole_herd_s = -1;
   int backoffs = 0;
+  // Herd roster: its individuals at the end (merged entries not counted;
+  // -1 without a roster), and the appearance check's questions and merges.
+  int roster_individuals = -1;
+  int appearance_questions = 0, appearance_verdicts = 0;
+  double appearance_worker_s = 0, appearance_max_question_ms = 0;  // the matcher's thread
+  // Entries merged into another by the end, and of those the ones whose
+  // captures show another true animal than the entry they joined.
+  int appearance_merges = 0, appearance_wrong_merges = 0;
 };
 
 struct SimEpisodeResult {

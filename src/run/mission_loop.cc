@@ -208,6 +208,14 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
       }
       ev.telemetry = g.telemetry;
 
+      // The appearance check's verdicts that are in by now.
+      if (opts.appearance) {
+        for (const AppearanceVerdict& v : opts.appearance->Poll(now)) {
+          ctl->OnAppearance(v);
+          ++res.appearance_verdicts;
+        }
+      }
+
       // The controller, on a new frame while the mission runs; between
       // frames (predict) on its tracker's boxes predicted to this tick.
       ControlOutput out;
@@ -320,8 +328,31 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
           }
           c.record = BuildCaptureRecord(c.decision, *shot, ctx, image);
           if (files.captures) c.files = files.WriteCapture(c.record, image, opts.log);
+          // Its crop as a photo of its individual, for the appearance check.
+          if (opts.appearance && opts.appearance->WantsReference(d->individual, d->pose)) {
+            const cv::Mat& frame = !image.empty()                            ? image
+                                   : shot->frame_idx == obs->frame.frame_idx ? obs->image
+                                                                             : cv::Mat();
+            opts.appearance->AddReference(d->individual, d->pose,
+                                          frame.empty() ? source->ImageIn(shot->frame_idx, d->box)
+                                                        : CropOfBox(frame, d->box));
+          }
           res.captures.push_back(c);
           for (MissionObserver* o : opts.observers) o->OnCapture(res.captures.back());
+        }
+        // The controller's questions for the appearance check, with the
+        // pixels of this frame (rendered on demand in the simulator).
+        if (opts.appearance) {
+          for (const AppearanceQuery& q : out.appearance) {
+            if (!opts.appearance->CanAsk()) {
+              ++res.appearance_skipped;
+              continue;
+            }
+            const cv::Mat crop = q.frame_idx == obs->frame.frame_idx && !obs->image.empty()
+                                     ? CropOfBox(obs->image, q.box)
+                                     : source->ImageIn(q.frame_idx, q.box);
+            if (!opts.appearance->Ask(q, crop, now)) ++res.appearance_skipped;
+          }
         }
         // The roster, taken anew when it changed, at most once a second of
         // the loop clock and at every capture: to roster.json (atomically)
@@ -348,6 +379,7 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
         }
         if (opts.when_done == WhenDone::kRestart) {
           ctl = opts.make_controller();
+          if (opts.appearance) opts.appearance->Reset();  // the new one numbers afresh
           ctx.reid.mission_id = mission_id + "+r" + std::to_string(++restarts);
         } else {
           finished = true;
@@ -381,6 +413,7 @@ MissionResult RunMission(FrameSource* source, const MissionLoopOptions& opts_in)
     res.failsafe += (res.failsafe.empty() ? "" : "|") + f;
   }
   res.seconds = source->Now() - t0;
+  if (ctl->RosterVersion() >= 0) res.roster = ctl->RosterJson();
   if (!opts.out_dir.empty() && ctl->RosterVersion() >= 0 &&
       ctl->RosterVersion() != roster_version) {
     try {
