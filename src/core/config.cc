@@ -205,7 +205,7 @@ Json YamlToJson(const YAML::Node& n, const std::string& origin) {
   return YamlToJson(n, &w, 0, "");
 }
 
-std::string Quote(const Json& v) { return v.dump(); }
+std::string Quote(const Json& v) { return v.dump(-1, ' ', false, Json::error_handler_t::replace); }
 
 }  // namespace
 
@@ -217,6 +217,17 @@ Json ParseConfigText(const std::string& text, const std::string& origin) {
     throw Error(origin + ": line " +
                 std::to_string(1 + std::count(text.begin(), text.begin() + bad, '\n')) +
                 ": not UTF-8 text (byte " + hex + ")");
+  }
+  // NUL and other control bytes (tab, CR and LF aside) are no text either:
+  // yaml-cpp turns some of them into bytes that are not UTF-8.
+  size_t line_start = 0;
+  for (int line = 1; line_start <= text.size(); ++line) {
+    size_t end = text.find('\n', line_start);
+    if (end == std::string::npos) end = text.size();
+    const std::string why =
+        NotTextReason(std::string_view(text).substr(line_start, end - line_start));
+    if (!why.empty()) throw Error(origin + ": line " + std::to_string(line) + ": " + why);
+    line_start = end + 1;
   }
   try {
     CheckNesting(text, origin);

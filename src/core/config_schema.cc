@@ -839,7 +839,7 @@ std::string FormatNumber(double v) {
 
 std::string Describe(const Json& v) {
   if (v.is_number_float()) return FormatNumber(v.get<double>());
-  return v.dump();
+  return v.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
 std::string Quoted(const std::vector<std::string>& choices) {
@@ -1038,7 +1038,7 @@ std::string YamlFlow(const Json& v) {
   }
   if (v.is_string()) return PlainScalar(v.get<std::string>()) ? v.get<std::string>() : v.dump();
   if (v.is_number_float()) return FormatNumber(v.get<double>());
-  return v.dump();
+  return v.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
 // Numbers of type kNumber always show a decimal point (3.0), whole numbers

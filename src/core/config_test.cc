@@ -59,6 +59,20 @@ TEST(ConfigTest, TextThatIsNotUtf8IsRefusedWithItsLine) {
   EXPECT_THROW(ApplyOverride(&cfg, "mission.profile=\xFF"), Error);
 }
 
+TEST(ConfigTest, ControlBytesAreRefusedWithTheirLine) {
+  // Found by fuzz/config_fuzz: a NUL and a control byte inside a key came
+  // out of yaml-cpp as a byte that is not UTF-8, and the schema's message
+  // about the unknown key threw instead of refusing.
+  const std::string text("mission:\n  pr\x03\x00_ttas, 2, [1, 2, &a x, *a]\n", 42);
+  try {
+    ParseConfigText(text, "bad.yaml");
+    FAIL() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("bad.yaml: line 2: ", 0), 0u) << e.what();
+  }
+  EXPECT_NO_THROW(ParseConfigText("mission:  # a\tcomment\r\n  species: zebra\r\n", "crlf.yaml"));
+}
+
 std::string ErrorOf(const std::string& text) {
   try {
     ParseConfigText(text, "f.yaml");
