@@ -74,4 +74,13 @@ std::string NotTextReason(std::string_view line) {
   return "";
 }
 
+std::string Fixed(double v, int digits) {
+  const int n = std::snprintf(nullptr, 0, "%.*f", digits, v);
+  if (n <= 0) return std::string();
+  std::string out(static_cast<size_t>(n) + 1, '\0');
+  std::snprintf(out.data(), out.size(), "%.*f", digits, v);
+  out.resize(static_cast<size_t>(n));
+  return out;
+}
+
 }  // namespace doac

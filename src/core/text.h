@@ -26,6 +26,10 @@ std::string NotTextReason(std::string_view line);
 // far from where it entered.
 size_t InvalidUtf8At(std::string_view s);
 
+// `v` with `digits` digits after the point ("%.*f"), whatever its size:
+// Fixed(2.5, 2) -> "2.50", Fixed(1e300, 1) -> all 302 characters.
+std::string Fixed(double v, int digits);
+
 }  // namespace doac
 
 #endif  // DOAC_CORE_TEXT_H_

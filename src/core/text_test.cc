@@ -40,3 +40,17 @@ TEST(Utf8, FindsTheFirstInvalidByte) {
 
 }  // namespace
 }  // namespace doac
+
+namespace doac {
+namespace {
+
+TEST(Fixed, FormatsWithTheDigitsAskedWhateverTheSize) {
+  EXPECT_EQ(Fixed(2.5, 2), "2.50");
+  EXPECT_EQ(Fixed(-0.125, 1), "-0.1");
+  EXPECT_EQ(Fixed(3.0, 0), "3");
+  EXPECT_EQ(Fixed(1e300, 1).size(), 303u);  // 301 digits, the point and one more
+  EXPECT_EQ(Fixed(1e300, 1).substr(0, 2), "10");
+}
+
+}  // namespace
+}  // namespace doac

@@ -9,6 +9,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/text.h"
 #include "sim/camera.h"
 #include "sim/render.h"
 #include "sim/scenario.h"
@@ -16,12 +17,6 @@
 
 namespace doac {
 namespace {
-
-std::string Fixed(double v, int digits) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
 
 ReidCapture FromCapture(const SimCapture& c, FlankGroup flank) {
   ReidCapture r;

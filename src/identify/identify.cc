@@ -13,17 +13,12 @@
 #include "core/atomic_file.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/text.h"
 #include "identify/union_find.h"
 
 namespace doac {
 namespace fs = std::filesystem;
 namespace {
-
-std::string Fixed(double v, int digits) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
 
 std::unique_ptr<Gallery> BuildGallery(const std::vector<Photo>& photos,
                                       const std::vector<Features>& feats,

@@ -10,6 +10,7 @@
 #include "core/atomic_file.h"
 #include "core/clock.h"
 #include "core/error.h"
+#include "core/text.h"
 #include "media/video_source.h"
 #include "mission/controller.h"
 #include "perception/model_error.h"
@@ -23,12 +24,6 @@
 
 namespace doac {
 namespace {
-
-std::string Fixed(double v, int prec) {
-  char b[48];
-  std::snprintf(b, sizeof b, "%.*f", prec, v);
-  return b;
-}
 
 // latency.csv and the live status line.
 class FlightLog : public MissionObserver {

@@ -10,6 +10,7 @@
 #include "core/async_sink.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/text.h"
 #include "run/events_log.h"
 #include "vehicle/flight_guard.h"
 
@@ -20,12 +21,6 @@ void DefaultLog(const std::string& line) {
   static std::mutex mu;
   std::lock_guard<std::mutex> lock(mu);
   std::fprintf(stderr, "%s\n", line.c_str());
-}
-
-std::string Fixed(double v, int prec) {
-  char b[48];
-  std::snprintf(b, sizeof b, "%.*f", prec, v);
-  return b;
 }
 
 bool Set(const std::atomic<bool>* f) { return f && f->load(); }
