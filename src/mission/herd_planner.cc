@@ -331,10 +331,42 @@ bool HerdPlanner::ClearPath(const HerdRoster& roster, const SpeciesOfEntry& spec
   return true;
 }
 
+bool HerdPlanner::Within(double n, double e, double alt, const DronePose& drone) const {
+  return std::hypot(n - drone.north_m, e - drone.east_m) <= cfg_.arrive_radius_m &&
+         std::fabs(alt - drone.alt_m) <= 1.5;
+}
+
 bool HerdPlanner::AtWatch(const HerdPlan& plan, const DronePose& drone) const {
-  return std::hypot(plan.watch_n - drone.north_m, plan.watch_e - drone.east_m) <=
-             cfg_.arrive_radius_m &&
-         std::fabs(plan.watch_alt - drone.alt_m) <= 1.5;
+  return Within(plan.watch_n, plan.watch_e, plan.watch_alt, drone);
+}
+
+bool HerdPlanner::EntersFid(const HerdRoster& roster, const SpeciesOfEntry& species,
+                            const DronePose& drone, double vn, double ve) const {
+  const double ahead = 2.0;  // s
+  const double share = ClosestShare(roster, species, drone.north_m, drone.east_m, drone.alt_m);
+  const double share2 =
+      ClosestShare(roster, species, drone.north_m + vn * ahead, drone.east_m + ve * ahead,
+                   drone.alt_m + cfg_.vertical_speed_mps * ahead);
+  return share2 < 1.0 && share2 < share;
+}
+
+Command HerdPlanner::ToBody(const HerdPlan& plan, const HerdRoster& roster, const DronePose& drone,
+                            double vn, double ve, double up, double max_speed_mps) const {
+  const double vh = std::hypot(vn, ve);
+  if (vh > max_speed_mps) {
+    vn *= max_speed_mps / vh;
+    ve *= max_speed_mps / vh;
+  }
+  Command c;
+  const double cy = std::cos(drone.yaw_rad), sy = std::sin(drone.yaw_rad);
+  c.forward = static_cast<float>(vn * cy + ve * sy);
+  c.lateral = static_cast<float>(-vn * sy + ve * cy);
+  c.vertical = static_cast<float>(-up);  // +down
+  const RosterEntry* a = roster.Find(plan.individual);
+  const double look =
+      a ? std::atan2(a->east_m - drone.east_m, a->north_m - drone.north_m) : plan.look_rad;
+  c.yaw_rate = static_cast<float>(1.2 * Wrap(look - drone.yaw_rad));
+  return c;
 }
 
 void HerdPlanner::PushOut(const HerdRoster& roster, const SpeciesOfEntry& species,
@@ -406,42 +438,21 @@ Command HerdPlanner::SteerPounce(const HerdPlan& plan, const HerdRoster& roster,
   const double dist = std::hypot(dn, de);
   double vn = dist > 1e-6 ? speed * dn / dist : 0, ve = dist > 1e-6 ? speed * de / dist : 0;
   // Off the line and low: climb before entering anyone's FID.
-  if (!on_line && drone.alt_m < want_alt - 1) {
-    const double ahead = 2.0;  // s
-    const double share = ClosestShare(roster, species, drone.north_m, drone.east_m, drone.alt_m);
-    const double share2 =
-        ClosestShare(roster, species, drone.north_m + vn * ahead, drone.east_m + ve * ahead,
-                     drone.alt_m + cfg_.vertical_speed_mps * ahead);
-    if (share2 < 1.0 && share2 < share) vn = ve = 0;
+  if (!on_line && drone.alt_m < want_alt - 1 && EntersFid(roster, species, drone, vn, ve)) {
+    vn = ve = 0;
   }
   // Going in, the target's own FID share is the viewpoint's (checked when
   // planned); every other animal still pushes the drone out.
   PushOut(roster, species, drone, down ? plan.individual : -1, &vn, &ve, &want_alt);
-  const double vh = std::hypot(vn, ve);
-  if (vh > max_speed_mps) {
-    vn *= max_speed_mps / vh;
-    ve *= max_speed_mps / vh;
-  }
   const double vmax = down || on_line
                           ? std::max(cfg_.vertical_speed_mps, cfg_.pounce_speed_mps * std::sin(dep))
                           : cfg_.vertical_speed_mps;
   const double up = std::clamp(1.0 * (want_alt - drone.alt_m), -vmax, vmax);
-  Command c;
-  const double cy = std::cos(drone.yaw_rad), sy = std::sin(drone.yaw_rad);
-  c.forward = static_cast<float>(vn * cy + ve * sy);
-  c.lateral = static_cast<float>(-vn * sy + ve * cy);
-  c.vertical = static_cast<float>(-up);  // +down
-  const RosterEntry* a = roster.Find(plan.individual);
-  const double look =
-      a ? std::atan2(a->east_m - drone.east_m, a->north_m - drone.north_m) : plan.look_rad;
-  c.yaw_rate = static_cast<float>(1.2 * Wrap(look - drone.yaw_rad));
-  return c;
+  return ToBody(plan, roster, drone, vn, ve, up, max_speed_mps);
 }
 
 bool HerdPlanner::Arrived(const HerdPlan& plan, const DronePose& drone) const {
-  return std::hypot(plan.north_m - drone.north_m, plan.east_m - drone.east_m) <=
-             cfg_.arrive_radius_m &&
-         std::fabs(plan.alt_m - drone.alt_m) <= 1.5;
+  return Within(plan.north_m, plan.east_m, plan.alt_m, drone);
 }
 
 Command HerdPlanner::Steer(const HerdPlan& plan, const HerdRoster& roster,
@@ -470,34 +481,16 @@ Command HerdPlanner::Steer(const HerdPlan& plan, const HerdRoster& roster,
   if (share < cfg_.slow_share) speed = std::min(speed, cfg_.near_speed_mps);
   double vn = dist > 1e-6 ? speed * dn / dist : 0, ve = dist > 1e-6 ? speed * de / dist : 0;
   // Still low on the way: climb before entering anyone's FID.
-  if (!on_line && drone.alt_m < want_alt - 1) {
-    const double ahead = 2.0;  // s
-    const double n2 = drone.north_m + vn * ahead, e2 = drone.east_m + ve * ahead;
-    const double a2 = drone.alt_m + cfg_.vertical_speed_mps * ahead;
-    const double share2 = ClosestShare(roster, species, n2, e2, a2);
-    if (share2 < 1.0 && share2 < share) vn = ve = 0;
+  if (!on_line && drone.alt_m < want_alt - 1 && EntersFid(roster, species, drone, vn, ve)) {
+    vn = ve = 0;
   }
   // Inside an animal's FID: away from it and up, never down.
   PushOut(roster, species, drone, -1, &vn, &ve, &want_alt);
   // Never down while inside the share of a FID a viewpoint may have.
   if (share < cfg_.min_fid_share) want_alt = std::max(want_alt, drone.alt_m);
-  const double vh = std::hypot(vn, ve);
-  if (vh > max_speed_mps) {
-    vn *= max_speed_mps / vh;
-    ve *= max_speed_mps / vh;
-  }
   const double up =
       std::clamp(0.8 * (want_alt - drone.alt_m), -cfg_.vertical_speed_mps, cfg_.vertical_speed_mps);
-  Command c;
-  const double cy = std::cos(drone.yaw_rad), sy = std::sin(drone.yaw_rad);
-  c.forward = static_cast<float>(vn * cy + ve * sy);
-  c.lateral = static_cast<float>(-vn * sy + ve * cy);
-  c.vertical = static_cast<float>(-up);  // +down
-  const RosterEntry* a = roster.Find(plan.individual);
-  const double look =
-      a ? std::atan2(a->east_m - drone.east_m, a->north_m - drone.north_m) : plan.look_rad;
-  c.yaw_rate = static_cast<float>(1.2 * Wrap(look - drone.yaw_rad));
-  return c;
+  return ToBody(plan, roster, drone, vn, ve, up, max_speed_mps);
 }
 
 }  // namespace doac

@@ -193,6 +193,16 @@ class HerdPlanner {
                  double n1, double e1, double alt) const;
   Command SteerPounce(const HerdPlan& plan, const HerdRoster& roster, const SpeciesOfEntry& species,
                       const DronePose& drone, double max_speed_mps, bool go_in) const;
+  // Within arrive_radius_m (and 1.5 m of height) of a point.
+  bool Within(double n, double e, double alt, const DronePose& drone) const;
+  // Low and about to enter a FID: flying (vn, ve) for 2 s while climbing
+  // brings the drone closer to some animal's FID than it is now.
+  bool EntersFid(const HerdRoster& roster, const SpeciesOfEntry& species, const DronePose& drone,
+                 double vn, double ve) const;
+  // North/east velocity (capped at max_speed_mps) and climb rate as a
+  // body-frame command, yawing toward the plan's animal.
+  Command ToBody(const HerdPlan& plan, const HerdRoster& roster, const DronePose& drone, double vn,
+                 double ve, double up, double max_speed_mps) const;
   // Horizontal velocity plus climb that keeps clear of every animal but
   // `except`: pushed away from and up out of any FID's min_fid_share.
   void PushOut(const HerdRoster& roster, const SpeciesOfEntry& species, const DronePose& drone,

@@ -573,23 +573,13 @@ void OrbitController::HerdDecide(double t, const DronePose& dp, ControlOutput* o
     return;
   }
   out->cmd = planner_.Steer(*plan_, roster_, species, dp, cfg_.max_speed_mps);
-  ControlOutput::Viewpoint vp;
-  if (roster_.ToLatLon(plan_->north_m, plan_->east_m, &vp.lat_deg, &vp.lon_deg)) {
-    vp.flank = plan_->flank;
-    vp.individual = plan_->individual;
-    out->viewpoint = vp;
-  }
-  const std::string what = "#" + std::to_string(plan_->individual) + " " + PoseName(plan_->flank);
+  ShowViewpoint(out);
+  const std::string what = PlanName();
   if (arrive_t_ < 0 && planner_.Arrived(*plan_, dp)) arrive_t_ = t;
   if (arrive_t_ >= 0) {
     out->state = MissionState::kApproach;
     // At the viewpoint: hold it, centred on the animal when in sight.
-    if (tr && tr->updated()) {
-      out->cmd.yaw_rate = static_cast<float>(cfg_.yaw_gain * scene_.Bearing(*tr));
-      FrameVertically(scene_.ControlBox(*tr), scene_.Range(*tr), out);
-      // Framing never takes it below the viewpoint (closer to the herd).
-      if (out->cmd.vertical > 0 && dp.alt_m < plan_->alt_m - 0.5) out->cmd.vertical = 0;
-    }
+    if (tr && tr->updated()) HoldAtViewpoint(dp, *tr, out);
     out->note = "at viewpoint " + what;
     // The animal stands a pose off the wanted flank (its heading was a
     // class out, or it turned): circle round it to the flank, as the
@@ -610,6 +600,27 @@ void OrbitController::HerdDecide(double t, const DronePose& dp, ControlOutput* o
     out->state = MissionState::kOrient;
     out->note = "to viewpoint " + what + " (sees " + std::to_string(plan_->also_sees) + " more)";
   }
+}
+
+void OrbitController::ShowViewpoint(ControlOutput* out) const {
+  ControlOutput::Viewpoint vp;
+  if (roster_.ToLatLon(plan_->north_m, plan_->east_m, &vp.lat_deg, &vp.lon_deg)) {
+    vp.flank = plan_->flank;
+    vp.individual = plan_->individual;
+    out->viewpoint = vp;
+  }
+}
+
+std::string OrbitController::PlanName() const {
+  return "#" + std::to_string(plan_->individual) + " " + PoseName(plan_->flank);
+}
+
+void OrbitController::HoldAtViewpoint(const DronePose& dp, const Track& tr,
+                                      ControlOutput* out) const {
+  out->cmd.yaw_rate = static_cast<float>(cfg_.yaw_gain * scene_.Bearing(tr));
+  FrameVertically(scene_.ControlBox(tr), scene_.Range(tr), out);
+  // Framing never takes it below the viewpoint (closer to the herd).
+  if (out->cmd.vertical > 0 && dp.alt_m < plan_->alt_m - 0.5) out->cmd.vertical = 0;
 }
 
 bool OrbitController::ShowsFlank(const Track* tr, Pose flank) const {
@@ -656,7 +667,7 @@ void OrbitController::PounceDecide(double t, const DronePose& dp, const Track* t
       pounce_t_ = flank_seen_t_ = t;
     }
   }
-  const std::string what = "#" + std::to_string(plan_->individual) + " " + PoseName(plan_->flank);
+  const std::string what = PlanName();
   if (!pouncing_) {
     if (watch_t_ < 0 && planner_.AtWatch(*plan_, dp)) watch_t_ = t;
     if (watch_t_ >= 0 && tr && tr->updated()) target_seen_t_ = t;
@@ -680,22 +691,12 @@ void OrbitController::PounceDecide(double t, const DronePose& dp, const Track* t
       watch_t_ = t;
     }
   }
-  ControlOutput::Viewpoint vp;
-  if (roster_.ToLatLon(plan_->north_m, plan_->east_m, &vp.lat_deg, &vp.lon_deg)) {
-    vp.flank = plan_->flank;
-    vp.individual = plan_->individual;
-    out->viewpoint = vp;
-  }
+  ShowViewpoint(out);
   out->cmd = planner_.Steer(*plan_, roster_, species, dp, cfg_.max_speed_mps, pouncing_);
   if (pouncing_) {
     out->state = MissionState::kApproach;
     out->note = "going in for " + what;
-    // At the viewpoint: centred on the animal, framed, never lower.
-    if (planner_.Arrived(*plan_, dp) && tr && tr->updated()) {
-      out->cmd.yaw_rate = static_cast<float>(cfg_.yaw_gain * scene_.Bearing(*tr));
-      FrameVertically(scene_.ControlBox(*tr), scene_.Range(*tr), out);
-      if (out->cmd.vertical > 0 && dp.alt_m < plan_->alt_m - 0.5) out->cmd.vertical = 0;
-    }
+    if (planner_.Arrived(*plan_, dp) && tr && tr->updated()) HoldAtViewpoint(dp, *tr, out);
   } else {
     out->state = MissionState::kOrient;
     out->note = (watch_t_ >= 0 ? "watching " : "to watch point ") + what + " (sees " +

@@ -115,6 +115,11 @@ class OrbitController : public Controller {
   void CollectedFlank(int rid, const Track& t);
   // True when `tr`'s fused pose shows `flank` (enough views, above the gate).
   bool ShowsFlank(const Track* tr, Pose flank) const;
+  // The plan's viewpoint into `out`, and its name ("#3 left").
+  void ShowViewpoint(ControlOutput* out) const;
+  std::string PlanName() const;
+  // At the viewpoint: centred on `tr`, framed, never lower than the viewpoint.
+  void HoldAtViewpoint(const DronePose& dp, const Track& tr, ControlOutput* out) const;
   // The pounce part of HerdDecide once a plan is chosen.
   void PounceDecide(double t, const DronePose& dp, const Track* tr, ControlOutput* out);
 
