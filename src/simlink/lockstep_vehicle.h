@@ -5,12 +5,36 @@
 #ifndef DOAC_SIMLINK_LOCKSTEP_VEHICLE_H_
 #define DOAC_SIMLINK_LOCKSTEP_VEHICLE_H_
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
+#include <thread>
 
 #include "vehicle/vehicle.h"
 
 namespace doac {
+
+// Runs `f` while another thread calls `service` over and over (a simulated
+// drone answering in real time while the world stands still), and returns
+// what `f` returns; what `f` throws is rethrown after the thread ends.
+inline VehicleResult WhileServing(const std::function<void()>& service,
+                                  const std::function<VehicleResult()>& f) {
+  std::atomic<bool> stop{false};
+  std::thread t([&] {
+    while (!stop) service();
+  });
+  VehicleResult r;
+  try {
+    r = f();
+  } catch (...) {
+    stop = true;
+    t.join();
+    throw;
+  }
+  stop = true;
+  t.join();
+  return r;
+}
 
 class LockstepVehicle : public Vehicle {
  public:

@@ -85,24 +85,12 @@ SitlPlant::SitlPlant(const sim::WorldConfig& cfg, uint64_t seed, const SitlPlant
   // in-process simulator starts from, for the same seed, and a failsafe in
   // mid-mission is answered instead of timing out.
   auto serve = [ap](const std::function<VehicleResult()>& f) {
-    std::atomic<bool> stop{false};
-    std::thread t([&] {
-      while (!stop) {
-        ap->Step(0);  // sends what falls due now (heartbeat, telemetry)
-        ap->Service(5);
-      }
-    });
-    VehicleResult r;
-    try {
-      r = f();
-    } catch (...) {
-      stop = true;
-      t.join();
-      throw;
-    }
-    stop = true;
-    t.join();
-    return r;
+    return WhileServing(
+        [ap] {
+          ap->Step(0);  // sends what falls due now (heartbeat, telemetry)
+          ap->Service(5);
+        },
+        f);
   };
   vehicle_ = std::make_unique<LockstepVehicle>(
       mav_.get(), [ap] { return ap->setpoints_received(); }, serve);

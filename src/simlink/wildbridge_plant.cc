@@ -45,24 +45,12 @@ WildbridgePlant::WildbridgePlant(const sim::WorldConfig& cfg, uint64_t seed,
   // 0 s (nothing moves, no random number drawn), so the mission starts from
   // the world the in-process simulator starts from.
   auto serve = [app](const std::function<VehicleResult()>& f) {
-    std::atomic<bool> stop{false};
-    std::thread t([&] {
-      while (!stop) {
-        app->Step(0);
-        std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      }
-    });
-    VehicleResult r;
-    try {
-      r = f();
-    } catch (...) {
-      stop = true;
-      t.join();
-      throw;
-    }
-    stop = true;
-    t.join();
-    return r;
+    return WhileServing(
+        [app] {
+          app->Step(0);
+          std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        },
+        f);
   };
   std::string why;
   VehicleResult ok = VehicleResult::Fail(VehicleResult::kDenied, "");
