@@ -8,6 +8,7 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -70,6 +71,8 @@ void Run(Args a) {
   vo.gcs = a.gcs;
   vo.track_csv = a.fly.out_dir + "/track.csv";
   vo.hold = &g_abort;
+  std::error_code ec;
+  const bool had_out = std::filesystem::exists(a.fly.out_dir, ec);
   MakeDirs(a.fly.out_dir);
   ui::OperatorView view(vo);
   if (!view.url().empty()) {
@@ -101,6 +104,9 @@ void Run(Args a) {
     s = RunFly(a.fly);
   } catch (...) {
     if (guardian) guardian->Release();  // doac's own end: the vehicle left the sticks at zero
+    // A start that failed (no vehicle, bad input) leaves no folder of its own behind;
+    // remove() takes it only while it is empty.
+    if (!had_out) std::filesystem::remove(a.fly.out_dir, ec);
     throw;
   }
   if (guardian) guardian->Release();

@@ -74,8 +74,7 @@ std::string Num(double v, int prec) {
 }
 }  // namespace
 
-TrackLog::TrackLog(const std::string& path)
-    : out_(path, "t_s,frame_idx,north_m,east_m,down_m,lat_deg,lon_deg,alt_rel_m,yaw_rad") {}
+TrackLog::TrackLog(const std::string& path) : path_(path) {}
 
 void TrackLog::OnFrame(const FrameEvent& e) {
   const Telemetry& t = e.observation && e.observation->frame.telemetry
@@ -85,6 +84,10 @@ void TrackLog::OnFrame(const FrameEvent& e) {
   const double moved = std::sqrt(std::pow(t.north_m - last_n_, 2) +
                                  std::pow(t.east_m - last_e_, 2) + std::pow(t.down_m - last_d_, 2));
   if (any_ && moved < 0.25 && e.now_s - last_t_ < 1.0) return;
+  if (!any_) {
+    out_ =
+        LineWriter(path_, "t_s,frame_idx,north_m,east_m,down_m,lat_deg,lon_deg,alt_rel_m,yaw_rad");
+  }
   any_ = true;
   last_t_ = e.now_s, last_n_ = t.north_m, last_e_ = t.east_m, last_d_ = t.down_m;
   const int64_t frame = e.observation ? e.observation->frame.frame_idx : 0;
@@ -96,7 +99,9 @@ void TrackLog::OnFrame(const FrameEvent& e) {
                  "," + Num(t.alt_rel_m, 2) + "," + Num(t.yaw_rad, 4));
 }
 
-void TrackLog::OnEnd(const MissionResult&) { out_.Close(); }
+void TrackLog::OnEnd(const MissionResult&) {
+  if (any_) out_.Close();
+}
 
 RealTimePacer::RealTimePacer(double speed, std::function<double()> wall,
                              std::function<void(double)> sleep_until)

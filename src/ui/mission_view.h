@@ -67,7 +67,8 @@ class TrackLog : public MissionObserver {
   void OnEnd(const MissionResult& r) override;
 
  private:
-  LineWriter out_;
+  std::string path_;
+  LineWriter out_;  // opened at the first position: a run that never flew leaves no file
   bool any_ = false;
   double last_t_ = 0, last_n_ = 0, last_e_ = 0, last_d_ = 0;
 };
