@@ -33,3 +33,5 @@ build trace_read_fuzz "$s/media/trace.cc" "$s/core/config.cc" "$s/core/config_sc
 build config_fuzz "$s/core/config.cc" "$s/core/config_schema.cc" "$s/core/closest_name.cc" \
   "$s/core/atomic_file.cc" "$s/core/types.cc" "$s/core/text.cc" -lyaml-cpp &
 wait
+build wildbridge_fuzz "$s/wildbridge/telemetry.cc" "$s/wildbridge/http.cc" "$s/wildbridge/net.cc" \
+  "$s/wildbridge/discovery.cc"

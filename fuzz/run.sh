@@ -5,6 +5,7 @@
 # to build-fuzz/corpus_<name>/, crashes, leaks and timeouts to build-fuzz/.
 #   fuzz/run.sh [SECONDS] [TARGET...]        (default 300 s, every target)
 #   fuzz/run.sh --runs N [TARGET...]         stop each after N executions
+# FUZZ_MAX_LEN sets the longest input (default 4096 bytes).
 # Exits 1 when a target found something.
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -15,7 +16,7 @@ if [ "${1:-}" = "--runs" ]; then
 elif [ $# -gt 0 ]; then
   shift
 fi
-all="mavlink_decode_fuzz arsdk_decode_fuzz http_head_fuzz srt_parse_fuzz trace_read_fuzz config_fuzz"
+all="mavlink_decode_fuzz arsdk_decode_fuzz http_head_fuzz srt_parse_fuzz trace_read_fuzz config_fuzz wildbridge_fuzz"
 targets=${*:-$all}
 out=${FUZZ_OUT:-$root/build-fuzz}
 for t in $targets; do
@@ -34,8 +35,10 @@ for t in $targets; do
   mkdir -p "$work" "$out/findings"
   log=$out/$t.log
   start=$(date +%s)
-  max_len=65536
-  [ "$t" = config_fuzz ] && max_len=4096  # yaml-cpp under ASan is slow on long texts
+  # libFuzzer's own default: a MAVLink or ARSDK frame, an HTTP head or a
+  # trace line is far shorter, and long inputs cut executions per second
+  # (mavlink: 8 k/s at 65536, 14 k/s at 512 on a loaded core).
+  max_len=${FUZZ_MAX_LEN:-4096}
   if (cd "$out/findings" && "$out/$t" "$limit" -max_len=$max_len -timeout=10 -rss_limit_mb=2048 \
         -print_final_stats=1 "$work" "$seeds") >"$log" 2>&1; then
     found=none

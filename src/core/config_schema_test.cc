@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <random>
 
 #include "core/atomic_file.h"
 #include "core/closest_name.h"
@@ -38,6 +39,22 @@ TEST(ClosestNameTest, PrefixThenEditDistance) {
   EXPECT_EQ(ClosestName("replya", {"replay", "trace"}), "replay");
   EXPECT_EQ(ClosestName("zzzzzz", {"replay", "trace"}), "");
   EXPECT_EQ(EditDistance("saftey", "safety"), 1);
+}
+
+TEST(ClosestNameTest, ABoundedDistanceIsTheFullOneCappedAtBoundPlusOne) {
+  // The bounded table stops early: it must agree with the full one.
+  std::mt19937 rng(7);
+  const std::string alphabet = "ab.c_";
+  for (int k = 0; k < 3000; ++k) {
+    std::string a, b;
+    for (int i = static_cast<int>(rng() % 12); i > 0; --i) a += alphabet[rng() % alphabet.size()];
+    for (int i = static_cast<int>(rng() % 12); i > 0; --i) b += alphabet[rng() % alphabet.size()];
+    const int full = EditDistance(a, b);
+    for (int bound = 0; bound < 8; ++bound) {
+      ASSERT_EQ(EditDistance(a, b, bound), std::min(full, bound + 1)) << a << " / " << b;
+    }
+  }
+  EXPECT_EQ(EditDistance(std::string(4000, 'x'), "safety.max_speed_mps", 5), 6);
 }
 
 TEST(ConfigSchemaTest, UnknownSectionSuggestsTheWholeKey) {
