@@ -53,7 +53,7 @@ struct SimArgs {
   std::string gcs;   // --gcs udp://HOST:PORT: STATUSTEXT etc. to a ground station
   double speed = 0;  // --speed: times real time (default 1 with --ui)
 
-  // --chaos SEED: a chaos flight over MAVLink (eval/sitl_chaos.h); -1: none.
+  // --chaos SEED: a chaos flight over MAVLink or ARSDK (eval/sitl_chaos.h); -1: none.
   int64_t chaos = -1;
   bool reid = false;               // --reid: identify the captures against another mission's
   int64_t reid_gallery_seed = -1;  // its seed (default: --seed + 1000)
@@ -91,6 +91,12 @@ void Run(const SimArgs& a) {
   const bool mavlink = a.link == "mavlink", arsdk = a.link == "arsdk" || wildbridge;
   if (!mavlink && !arsdk && a.link != "inproc")
     throw Error("--link " + a.link + ": expected inproc, mavlink, arsdk or wildbridge");
+  // A chaos flight injects into a simulated drone behind a real link: the
+  // PX4 / ArduPilot autopilot over MAVLink or the Anafi over ARSDK.
+  if (a.chaos >= 0 && a.link != "mavlink" && a.link != "arsdk") {
+    throw Error("--chaos: needs --link mavlink or --link arsdk (--link " + a.link +
+                " has no fault hooks)");
+  }
   // Over a real link (MAVLink, ARSDK as a Parrot Anafi, WildBridge as a DJI
   // drone): one episode at a time.
   auto linked = [&](const SimEpisodeSpec& spec) {
@@ -120,11 +126,11 @@ void Run(const SimArgs& a) {
   else if (a.duration != -1)
     throw Error("--duration: must be > 0 seconds");
   const Json cfg = SimMissionConfig(base, sim::LoadScenario(a.scenario), sets);
-  if (a.chaos >= 0) {  // one long flight over MAVLink with faults from the seed
-    if (!mavlink) throw Error("--chaos: needs --link mavlink");
+  if (a.chaos >= 0) {  // one long flight over MAVLink or ARSDK with faults from the seed
     ChaosFlightOptions co;
     co.flight_s = a.duration > 0 ? a.duration : 3600;
     co.chaos.seed = static_cast<uint64_t>(a.chaos);
+    co.chaos.link = mavlink ? ChaosLink::kMavlink : ChaosLink::kArsdk;
     co.out_dir = a.out;
     const ChaosFlightResult r = RunSitlChaosFlight(cfg, a.policy, a.seed, co);
     std::printf("%s", ChaosTable(r.summary).c_str());
@@ -323,9 +329,9 @@ void Setup(CLI::App& app) {
                   "fly at this many times real time (default 1 with --ui; otherwise as fast as "
                   "possible)");
   sub->add_option("--chaos", a->chaos,
-                  "with --link mavlink: one flight of --duration (default 3600) s with faults "
-                  "injected at random from SEED; prints the answers against their bounds and "
-                  "writes chaos.json under --out")
+                  "with --link mavlink or arsdk: one flight of --duration (default 3600) s with "
+                  "faults injected at random from SEED; prints the answers against their bounds "
+                  "and writes chaos.json under --out")
       ->check(Within(0, 9.2e18));
   sub->add_flag("--reid", a->reid,
                 "measure re-identification: a gallery from an orbit mission (one animal at a "

@@ -123,6 +123,8 @@ std::vector<Message> SampleMessages() {
   p.photo_count = 1;
   p.media_id = "10000042";
   out.push_back(p);
+  out.push_back(SetPilotingSource{kPilotingController});
+  out.push_back(PilotingSourceChanged{kPilotingSkyController});
   return out;
 }
 

@@ -1,8 +1,9 @@
 // The ARSDK commands and events doac speaks, with the project, class and
 // command ids and argument types of Parrot's XML definitions
 // (github.com/Parrot-Developers/arsdk-xml: xml/ardrone3.xml, xml/common.xml,
-// xml/camera.xml, xml/gimbal.xml). Feature files (camera, gimbal) have no
-// classes: their class id is 0. Enums travel as little-endian int32.
+// xml/camera.xml, xml/gimbal.xml, xml/skyctrl.xml). Feature files (camera,
+// gimbal) have no classes: their class id is 0. Enums travel as
+// little-endian int32.
 //
 // Each message is a plain struct with its key, its XML name, the buffer its
 // sender puts it on, and a Fields() list in wire order (names as in the XML),
@@ -71,6 +72,11 @@ enum PhotoResult : int32_t {
   kPhotoErrorBadState = 4,
   kPhotoError = 5
 };
+// skyctrl.CoPilotingState.pilotingSource.source: who pilots the drone when
+// a SkyController is in the loop. By default its own sticks; a controller
+// (doac) flies only while the source is kPilotingController.
+enum PilotingSourceKind : int32_t { kPilotingSkyController = 0, kPilotingController = 1 };
+
 // gimbal.frame_of_reference
 enum FrameOfReference : int32_t { kFrameNone = 0, kFrameRelative = 1, kFrameAbsolute = 2 };
 
@@ -232,6 +238,20 @@ struct TakePhoto {
   template <class S, class F>
   static void Fields(S& s, F&& f) {
     f("cam_id", s.cam_id);
+  }
+};
+
+// Asks the SkyController to let the controller pilot (kPilotingController) or
+// to give its own sticks the drone back (kPilotingSkyController);
+// PilotingSourceChanged answers.
+struct SetPilotingSource {
+  static constexpr CommandKey kKey{4, 20, 0};
+  static constexpr const char* kName = "skyctrl.CoPiloting.setPilotingSource";
+  static constexpr uint8_t kBuffer = kBufferC2dAck;
+  int32_t source = 0;
+  template <class S, class F>
+  static void Fields(S& s, F&& f) {
+    f("source", s.source);
   }
 };
 
@@ -466,6 +486,19 @@ struct GimbalAttitude {
   }
 };
 
+// Who pilots the drone (PilotingSourceKind), from the SkyController: on a
+// setPilotingSource, and when its pilot takes the sticks back.
+struct PilotingSourceChanged {
+  static constexpr CommandKey kKey{4, 21, 0};
+  static constexpr const char* kName = "skyctrl.CoPilotingState.pilotingSource";
+  static constexpr uint8_t kBuffer = kBufferD2cEvent;
+  int32_t source = 0;
+  template <class S, class F>
+  static void Fields(S& s, F&& f) {
+    f("source", s.source);
+  }
+};
+
 // Progress of take_photo (PhotoResult).
 struct PhotoProgress {
   static constexpr CommandKey kKey{143, 0, 40};
@@ -490,7 +523,8 @@ using Message =
                  AllSettingsChanged, AllStatesChanged, BatteryStateChanged, FlyingStateChanged,
                  NavigateHomeStateChanged, PositionChanged, SpeedChanged, AttitudeChanged,
                  AltitudeChanged, MoveByEnd, MaxTiltChanged, MaxVerticalSpeedChanged,
-                 MaxRotationSpeedChanged, HomeChanged, GimbalAttitude, PhotoProgress>;
+                 MaxRotationSpeedChanged, HomeChanged, GimbalAttitude, PhotoProgress,
+                 SetPilotingSource, PilotingSourceChanged>;
 
 enum class DecodeStatus {
   kOk,

@@ -10,6 +10,8 @@ SimEpisodeResult RunArsdkMission(const SimEpisodeSpec& spec, const ArsdkMissionO
   ArsdkPlantConfig pc;
   pc.discovery_port = opts.discovery_port;
   pc.realtime = opts.realtime;
+  pc.drone.skycontroller = opts.skycontroller;
+  pc.before_step = opts.before_step;
   pc.vehicle = AnafiVehicleFromConfig(spec.config);
   ArsdkPlant plant(sim::WorldConfigFromConfig(spec.config), spec.seed, pc);
   SimEpisodeResult res =

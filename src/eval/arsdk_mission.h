@@ -8,6 +8,8 @@
 #ifndef DOAC_EVAL_ARSDK_MISSION_H_
 #define DOAC_EVAL_ARSDK_MISSION_H_
 
+#include <functional>
+
 #include "eval/sim_mission.h"
 #include "simlink/arsdk_plant.h"
 
@@ -16,6 +18,12 @@ namespace doac {
 struct ArsdkMissionOptions {
   int discovery_port = 0;  // the simulated Anafi's, on 127.0.0.1; 0 = any free
   bool realtime = false;   // pace frames at the camera rate
+  // The drone reached through a SkyController whose pilot can take the
+  // sticks (SimAnafiConfig::skycontroller); false: direct Wi-Fi.
+  bool skycontroller = false;
+  // Before each world step, on the loop's thread: the drone and the world's
+  // time (fault injection, eval/sitl_chaos.h). Null: none.
+  std::function<void(SimAnafi*, double)> before_step;
 };
 
 // Flies one mission over ARSDK: the same outputs as RunSimEpisode under

@@ -57,6 +57,17 @@ TEST_F(CliMessages, SimFlagsAreNamed) {
   EXPECT_EQ(OneLine(), "doac: error: --episodes: 2000000000 is outside [1, 1e+06]") << err_;
 }
 
+// A chaos flight needs a simulated drone with fault hooks behind a real
+// link: one line naming --chaos, exit 2, no output folder.
+TEST_F(CliMessages, SimChaosNeedsALinkWithFaultHooks) {
+  for (const std::string link : {"inproc", "wildbridge"}) {
+    EXPECT_EQ(Doac("sim --link " + link + " --chaos 1 --duration 60 --out o"), 2) << link;
+    EXPECT_EQ(OneLine(), "doac: error: --chaos: needs --link mavlink or --link arsdk (--link " +
+                             link + " has no fault hooks)");
+    EXPECT_FALSE(fs::exists(P("o"))) << link;
+  }
+}
+
 // A file size limit makes the kernel fail writes the way a full disk does.
 TEST_F(CliMessages, SimOnAFullDiskStopsWithWholeLinesAndOneMessage) {
   const std::string err_file = P("stderr.txt");

@@ -15,6 +15,7 @@
 #include "core/atomic_file.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "eval/arsdk_mission.h"
 #include "eval/sitl.h"
 #include "run/mission_loop.h"
 #include "run/sim_source.h"
@@ -215,6 +216,7 @@ ChaosFlightResult RunSitlChaosFlight(const Json& config, const std::string& poli
   if (!(o.flight_s > 0)) throw Error("chaos flight: flight time must be > 0 s");
   auto log = o.log ? o.log : [](const std::string& l) { std::fprintf(stderr, "%s\n", l.c_str()); };
   MakeDirs(o.out_dir);
+  const bool arsdk = o.chaos.link == ChaosLink::kArsdk;
   const auto wall0 = std::chrono::steady_clock::now();
   ChaosInjector chaos(o.chaos);
   Json sorties = Json::array();
@@ -258,15 +260,15 @@ ChaosFlightResult RunSitlChaosFlight(const Json& config, const std::string& poli
     spec.wrap_source = [&](SimCameraSource* camera) -> std::unique_ptr<FrameSource> {
       return std::make_unique<ChaosSource>(camera, &chaos, sup.get());
     };
-    SitlOptions so;
-    so.autopilot = o.autopilot;
-    bool begun = false;
+    std::unique_ptr<ChaosTarget> drone;  // this sortie's, from its first step
     double world_t0 = 0;
-    so.before_step = [&](SimAutopilot* ap, double world_t) {
-      if (!begun) {
-        begun = true;
+    // Before each world step, whatever the link: the injector acts, memory
+    // is sampled.
+    auto before_step = [&](auto* sim_drone, double world_t) {
+      if (!drone) {
+        drone = ChaosTargetOf(sim_drone);
         world_t0 = world_t;
-        chaos.BeginSortie(ap, flight_t - world_t0, [&, captures](bool full) {
+        chaos.BeginSortie(drone.get(), flight_t - world_t0, [&, captures](bool full) {
           if (full) caps.DiskFull();
           SetDiskFull(captures, full);
         });
@@ -280,7 +282,17 @@ ChaosFlightResult RunSitlChaosFlight(const Json& config, const std::string& poli
     };
     SimEpisodeResult r;
     try {
-      r = RunSitlMission(spec, so);
+      if (arsdk) {
+        ArsdkMissionOptions ao;
+        ao.skycontroller = true;  // so that a pilot can take over
+        ao.before_step = [&](SimAnafi* d, double t) { before_step(d, t); };
+        r = RunArsdkMission(spec, ao);
+      } else {
+        SitlOptions so;
+        so.autopilot = o.autopilot;
+        so.before_step = [&](SimAutopilot* ap, double t) { before_step(ap, t); };
+        r = RunSitlMission(spec, so);
+      }
     } catch (...) {
       chaos.EndSortie();
       SetDiskFull(captures, false);
@@ -340,7 +352,7 @@ ChaosFlightResult RunSitlChaosFlight(const Json& config, const std::string& poli
   Json s = chaos.Summary();
   s["flight_s"] = std::round(flight_t);
   s["policy"] = policy;
-  s["autopilot"] = o.autopilot;
+  s["autopilot"] = arsdk ? "anafi (through a SkyController)" : o.autopilot;
   s["wall_s"] =
       std::round(std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
   s["sorties"] = sorties;
@@ -386,9 +398,13 @@ std::string ChaosTable(const Json& s) {
         << " (" << causes << ") |\n";
   }
   const Json& re = s["reengage"];
-  out << "\nre-engage after takeover: " << re["back_in_control"].get<int>() << " / "
-      << re["requested"].get<int>() << " back in OFFBOARD, max "
-      << Fmt("%.0f ms", re["max_ms"].get<double>()) << " (flight clock)\n";
+  const bool arsdk = s.value("link", "mavlink") == "arsdk";
+  out << "\nlink: " << s.value("link", "mavlink") << "\n";
+  out << "re-engage after takeover: " << re["back_in_control"].get<int>() << " / "
+      << re["requested"].get<int>()
+      << (arsdk ? " with the piloting source back (SkyController -> doac)"
+                : " back in OFFBOARD / GUIDED")
+      << ", max " << Fmt("%.0f ms", re["max_ms"].get<double>()) << " (flight clock)\n";
   const Json& m = s["rss"];
   out << "VmRSS (medians): " << m["baseline_median_kib"].get<long>() << " KiB at "
       << Fmt("%.0f", m["baseline_s"].get<double>()) << "-"

@@ -1,18 +1,25 @@
-// A chaos flight: software in the loop (eval/sitl.h) for a long stretch of
-// flight time with faults injected at random from a seed (simlink/chaos.h),
-// checking that every fault is answered by the failsafe supervisor within
-// its bound (docs/flight.md, "Fault table"), that memory stays flat and that
-// no record is lost or torn.
+// A chaos flight: software in the loop for a long stretch of flight time
+// with faults injected at random from a seed (simlink/chaos.h), checking
+// that every fault is answered by the failsafe supervisor within its bound
+// (docs/flight.md, "Fault table" for MAVLink, "Fault table (Anafi)" for
+// ARSDK), that memory stays flat and that no record is lost or torn.
+//
+// The link is ChaosConfig::link: over MAVLink doac's MavlinkVehicle flies
+// the simulated PX4 / ArduPilot (eval/sitl.h); over ARSDK doac's AnafiVehicle
+// flies the simulated Anafi reached through a SkyController, so its pilot
+// can take over (eval/arsdk_mission.h). The schedule, the checks and
+// chaos.json are the same for both.
 //
 // A battery fault makes the drone return or land and a full disk latches
 // sink_error: each ends its sortie. The flight then goes on with a fresh
-// sortie (a new world and autopilot: the battery swapped, the drone
+// sortie (a new world and drone: the battery swapped, the drone
 // relaunched) until the flight time is flown; time on the ground is not
 // counted. Each sortie writes its mission files to out_dir/sortie_NN/ (plus
 // failsafe.log, the supervisor's log); out_dir/chaos.json holds the summary.
 //
 //   ChaosFlightOptions o;
 //   o.out_dir = "out/chaos";
+//   o.chaos.link = ChaosLink::kArsdk;
 //   ChaosFlightResult r = RunSitlChaosFlight(cfg, "orbit", 1, o);
 #ifndef DOAC_EVAL_SITL_CHAOS_H_
 #define DOAC_EVAL_SITL_CHAOS_H_
@@ -27,9 +34,9 @@
 namespace doac {
 
 struct ChaosFlightOptions {
-  double flight_s = 3600;  // flight time over all sorties
-  ChaosConfig chaos;
-  std::string autopilot = "px4";
+  double flight_s = 3600;                       // flight time over all sorties
+  ChaosConfig chaos;                            // its `link` picks MAVLink or ARSDK
+  std::string autopilot = "px4";                // MAVLink: "px4" or "ardupilot"; ARSDK: unused
   std::string out_dir;                          // required
   double rss_every_s = 30;                      // flight clock between VmRSS samples
   double rss_baseline_s = 300;                  // memory must stay flat after this much flight

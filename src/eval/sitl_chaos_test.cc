@@ -1,11 +1,13 @@
-// A short chaos flight over loopback MAVLink: faults at a high rate, every
-// one answered within its bound, every record whole, the summary written.
+// Short chaos flights over loopback MAVLink and ARSDK: faults at a high
+// rate, every one answered within its bound, every record whole, the summary
+// written.
 #include "eval/sitl_chaos.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "core/atomic_file.h"
@@ -112,6 +114,54 @@ TEST(SitlChaos, AFullDiskHoldsEndsTheSortieAndTearsNoRecord) {
   // The capture folder is back where it was, with every finished record.
   EXPECT_FALSE(std::filesystem::is_regular_file(dir + "/sortie_01/captures"));
   EXPECT_FALSE(std::filesystem::exists(dir + "/sortie_01/captures.away"));
+  EXPECT_TRUE(r.ok);
+  std::filesystem::remove_all(dir);
+}
+
+// The Anafi over ARSDK, behind a SkyController: the same schedule and
+// checks, the Anafi's own means (no transmission, PositionChanged without a
+// fix, the SkyController's pilot taking the sticks) and its bounds. A fault
+// doac's AnafiVehicle did not answer (or answered late) fails the test.
+TEST(ArsdkChaos, EveryFaultIsAnsweredWithinTheAnafisBound) {
+  const std::string dir = Scratch("arsdk");
+  ChaosFlightOptions o;
+  o.flight_s = 150;
+  o.chaos = Busy(7);
+  o.chaos.link = ChaosLink::kArsdk;
+  o.out_dir = dir;
+  o.rss_every_s = 10;
+  o.log = [](const std::string&) {};
+  const Json cfg =
+      SimMissionConfig(Json::object(), sim::LoadScenario("herd"), {"sim.restart_when_done=true"});
+  const ChaosFlightResult r = RunSitlChaosFlight(cfg, "orbit", 1, o);
+  const Json& s = r.summary;
+  std::printf("%s", ChaosTable(s).c_str());
+  EXPECT_EQ(s["link"], "arsdk");
+  EXPECT_EQ(Json::parse(ReadFile(dir + "/chaos.json")), s);
+  ASSERT_TRUE(std::filesystem::exists(dir + "/sortie_01/arsdk_link.json"));
+
+  std::map<std::string, int> answered;
+  for (const Json& inj : s["injections"]) {
+    if (!inj["exercised"].get<bool>()) continue;
+    EXPECT_TRUE(inj.contains("time_to_action_ms")) << "unanswered: " << inj.dump();
+    EXPECT_TRUE(inj.value("within_bound", false)) << inj.dump();
+    if (inj.value("within_bound", false)) ++answered[inj["fault"].get<std::string>()];
+  }
+  // The faults the Anafi answers in its own way each bit and were answered.
+  for (const char* f : {"link_lost", "position_lost", "pilot_takeover", "video_stall"}) {
+    EXPECT_GE(answered[f], 1) << f << "\n" << s.dump(1);
+  }
+  EXPECT_GE(answered["battery_low"] + answered["battery_critical"], 1) << s.dump(1);
+  EXPECT_EQ(s["faults"]["pilot_takeover"]["bound_ms"], 500);
+  EXPECT_TRUE(s["all_within_bounds"].get<bool>()) << s.dump(1);
+  EXPECT_TRUE(s["unprompted_actions"].empty()) << s["unprompted_actions"].dump();
+  // Each re-engage got the piloting source back from the SkyController.
+  EXPECT_GE(s["reengage"]["requested"].get<int>(), 1);
+  EXPECT_EQ(s["reengage"]["back_in_control"], s["reengage"]["requested"]);
+  const Json& rec = s["records"];
+  EXPECT_TRUE(rec["ok"].get<bool>()) << rec.dump();
+  EXPECT_GT(rec["events_rows"].get<int64_t>(), 1000);
+  EXPECT_NEAR(s["flight_s"].get<double>(), 150, 1.5);
   EXPECT_TRUE(r.ok);
   std::filesystem::remove_all(dir);
 }

@@ -1,6 +1,5 @@
 #include "simlink/arsdk_plant.h"
 
-#include <atomic>
 #include <chrono>
 #include <thread>
 
@@ -17,33 +16,37 @@ ArsdkPlant::ArsdkPlant(const sim::WorldConfig& cfg, uint64_t seed, const ArsdkPl
   dc.start_on_ground = false;  // handed over hovering at the start altitude, as SitlPlant
   drone_ = std::make_unique<SimAnafi>(&world_, dc);
   SimAnafi* d = drone_.get();
-  // Connection with the drone answering in real time while the world stands
-  // still (Step(0) moves nothing and draws no random number), so the mission
-  // starts from the world the in-process simulator starts from.
-  std::atomic<bool> stop{false};
-  std::thread t([&] {
-    while (!stop) {
-      d->Step(0);
-      d->Service(5);
-    }
-  });
-  bool ok = false;
+  // Commands that wait for the drone's answer (the connection and hand-over
+  // here; land, return and re-engage in mid-mission) run with the drone
+  // answering in real time while the world stands still (Step(0) moves
+  // nothing and draws no random number), so the mission starts from the
+  // world the in-process simulator starts from and a failsafe is answered.
+  auto serve = [d](const std::function<VehicleResult()>& f) {
+    return WhileServing(
+        [d] {
+          d->Step(0);
+          d->Service(5);
+        },
+        f);
+  };
   std::string why;
-  try {
-    anafi_ = std::make_unique<AnafiVehicle>("127.0.0.1", d->discovery_port(), pc.vehicle,
-                                            [d] { return d->now(); });
-    ok = anafi_->Takeoff(cfg.drone.start_alt_m);
-  } catch (const Error& e) {
-    why = e.what();
-  }
-  stop = true;
-  t.join();
+  const VehicleResult ok = serve([&] {
+    try {
+      anafi_ = std::make_unique<AnafiVehicle>("127.0.0.1", d->discovery_port(), pc.vehicle,
+                                              [d] { return d->now(); });
+      if (anafi_->Takeoff(cfg.drone.start_alt_m)) return VehicleResult::Ok();
+    } catch (const Error& e) {
+      why = e.what();
+    }
+    return VehicleResult::Fail(VehicleResult::kDenied, why);
+  });
   if (!ok) {
     anafi_.reset();
     throw Error("arsdk: the simulated Anafi did not hand over control" +
                 (why.empty() ? std::string() : ": " + why));
   }
-  vehicle_ = std::make_unique<LockstepVehicle>(anafi_.get(), [d] { return d->pcmd_received(); });
+  vehicle_ = std::make_unique<LockstepVehicle>(
+      anafi_.get(), [d] { return d->pcmd_received(); }, serve);
   next_wall_ = MonotonicSeconds();
 }
 
@@ -62,6 +65,7 @@ void ArsdkPlant::Advance(double dt) {
   } else {
     drone_->Service(0);
   }
+  if (cfg_.before_step) cfg_.before_step(drone_.get(), world_.t());
   drone_->Step(dt);
   for (int i = 0; i < 500 && anafi_->datagrams_received() < drone_->datagrams_sent(); ++i) {
     std::this_thread::sleep_for(std::chrono::microseconds(100));

@@ -4,11 +4,15 @@
 // frame the PCMD crosses the socket before the world moves, and the events
 // the drone sends back reach doac before the next frame. Telemetry keeps the
 // Anafi's own rates (navdata 5 Hz, GPS 1 Hz) and the gimbal comes over the
-// link, so the mission sees what it would see in the field.
+// link, so the mission sees what it would see in the field. A command that
+// waits for the drone's answer (the hand-over, a failsafe's land or return,
+// a re-engage) runs with the drone answering in real time while the world
+// stands still, as in SitlPlant.
 #ifndef DOAC_SIMLINK_ARSDK_PLANT_H_
 #define DOAC_SIMLINK_ARSDK_PLANT_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 
 #include "simlink/lockstep_vehicle.h"
@@ -23,6 +27,9 @@ struct ArsdkPlantConfig {
   bool realtime = false;       // pace frames at the camera rate
   SimAnafiConfig drone;        // the simulated Anafi (ports and bind host are set here)
   AnafiVehicleConfig vehicle;  // doac's side of the link
+  // Called on the loop's thread before each world step with the drone and
+  // the world's time (fault injection: simlink/chaos.h). Null: none.
+  std::function<void(SimAnafi*, double)> before_step;
 };
 
 // Link statistics of one ARSDK mission.

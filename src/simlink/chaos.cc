@@ -41,7 +41,28 @@ const char* ChaosFaultName(ChaosFault f) {
   return "none";
 }
 
-ChaosExpectation ChaosExpected(ChaosFault f) {
+const char* ChaosLinkName(ChaosLink link) {
+  return link == ChaosLink::kArsdk ? "arsdk" : "mavlink";
+}
+
+ChaosExpectation ChaosExpected(ChaosFault f, ChaosLink link) {
+  if (link == ChaosLink::kArsdk) {
+    // docs/flight.md "Fault table (Anafi)": AnafiVehicle's answers.
+    switch (f) {
+      case ChaosFault::kLinkLost:  // any datagram is a heartbeat; the position does not age
+        return {"hold", {"lost_heartbeat"}, 1.6};
+      case ChaosFault::kPositionLost:  // the next 1 Hz PositionChanged says no fix
+        return {"hold", {"lost_position"}, 1.15};
+      case ChaosFault::kPilotTakeover:  // pilotingSource, an event sent at once
+        return {"yield", {"pilot_takeover"}, 0.5};
+      case ChaosFault::kBatteryLow:  // BatteryStateChanged, an event sent on change
+        return {"return", {"battery_low"}, 0.5};
+      case ChaosFault::kBatteryCritical:
+        return {"land", {"battery_critical"}, 0.5};
+      default:  // video and disk: the same mission loop as over MAVLink
+        break;
+    }
+  }
   switch (f) {
     case ChaosFault::kLinkLost:  // radio dead: whichever times out first
       return {"hold", {"lost_heartbeat", "lost_position"}, 1.6};
@@ -71,9 +92,9 @@ ChaosExpectation ChaosExpected(ChaosFault f) {
 
 ChaosInjector::ChaosInjector(const ChaosConfig& cfg) : cfg_(cfg), rng_(cfg.seed ^ 0xc4a05ull) {}
 
-void ChaosInjector::BeginSortie(SimAutopilot* ap, double flight_t0,
+void ChaosInjector::BeginSortie(ChaosTarget* drone, double flight_t0,
                                 std::function<void(bool)> set_disk_full) {
-  ap_ = ap;
+  drone_ = drone;
   set_disk_full_ = std::move(set_disk_full);
   ++sortie_;
   flight_t0_ = flight_t0;
@@ -121,10 +142,10 @@ void ChaosInjector::Start(ChaosFault f) {
   settled_since_ = inj.t_inject;  // the next waits until this one is over and answered
   switch (f) {
     case ChaosFault::kLinkLost:
-      ap_->set_transmitting(false);
+      drone_->SetTransmitting(false);
       break;
     case ChaosFault::kPositionLost:
-      ap_->set_position_valid(false);
+      drone_->SetPositionValid(false);
       break;
     case ChaosFault::kDiskFull:
       if (set_disk_full_) set_disk_full_(true);
@@ -132,13 +153,13 @@ void ChaosInjector::Start(ChaosFault f) {
       if (writer_front_t_ > -1e8) injections_[current_].exercised = true;
       break;
     case ChaosFault::kPilotTakeover:
-      ap_->SimulatePilotTakeover();
+      drone_->PilotTakeover();
       break;
     case ChaosFault::kBatteryLow:
-      ap_->InjectFault([](sim::World* w) { w->mutable_drone().battery = 0.15; });
+      drone_->SetBattery(0.15);
       break;
     case ChaosFault::kBatteryCritical:
-      ap_->InjectFault([](sim::World* w) { w->mutable_drone().battery = 0.05; });
+      drone_->SetBattery(0.05);
       break;
     default:  // video faults: the frame source asks
       break;
@@ -152,10 +173,10 @@ void ChaosInjector::Clear() {
   inj.t_clear = Now();
   switch (active_) {
     case ChaosFault::kLinkLost:
-      if (ap_) ap_->set_transmitting(true);
+      if (drone_) drone_->SetTransmitting(true);
       break;
     case ChaosFault::kPositionLost:
-      if (ap_) ap_->set_position_valid(true);
+      if (drone_) drone_->SetPositionValid(true);
       break;
     case ChaosFault::kDiskFull:
       if (set_disk_full_) set_disk_full_(false);
@@ -177,7 +198,7 @@ void ChaosInjector::Tick(double world_t) {
     if (inj.t_reengage < 0 && now >= clear_at_) {
       inj.t_reengage = now;
       reengage_ = true;  // the operator's re-engage (SIGUSR2 in flight)
-    } else if (inj.t_reengage >= 0 && ap_->in_control_mode() && may_command_) {
+    } else if (inj.t_reengage >= 0 && drone_ && drone_->InControl() && may_command_) {
       inj.t_back_in_control = now;
       Clear();
     } else if (inj.t_reengage >= 0 && now - inj.t_reengage > cfg_.answer_window_s) {
@@ -206,21 +227,21 @@ void ChaosInjector::Tick(double world_t) {
     }
     return;
   }
-  if (now >= next_fault_t_ && ap_) Start(next_);
+  if (now >= next_fault_t_ && drone_) Start(next_);
 }
 
 void ChaosInjector::EndSortie() {
+  drone_ = nullptr;  // gone with its mission: nothing to undo on it
   Clear();
   if (current_ >= 0) {
     ChaosInjection& inj = injections_[current_];
     // The flight ended before the fault could be answered (the last
     // seconds of the hour): not exercised.
     if (!inj.answered() && inj.exercised &&
-        Now() - inj.t_trigger < ChaosExpected(inj.fault).bound_s) {
+        Now() - inj.t_trigger < ChaosExpected(inj.fault, cfg_.link).bound_s) {
       inj.exercised = false;
     }
   }
-  ap_ = nullptr;
   set_disk_full_ = nullptr;
   stop_pending_ = false;
   stop_ = false;  // the next sortie's loop reads it before its first step
@@ -249,7 +270,7 @@ void ChaosInjector::OnFailsafe(const FailsafeEvent& e) {
   if (e.condition == FailsafeCondition::kSinkError) stop_pending_ = true;
   if (current_ >= 0) {
     ChaosInjection& inj = injections_[current_];
-    const ChaosExpectation x = ChaosExpected(inj.fault);
+    const ChaosExpectation x = ChaosExpected(inj.fault, cfg_.link);
     const bool expected =
         action == x.action && std::find(x.causes.begin(), x.causes.end(), cause) != x.causes.end();
     if (!inj.answered() && expected && inj.fault == ChaosFault::kDiskFull && inj.t_trigger < 0) {
@@ -277,7 +298,8 @@ void ChaosInjector::OnFailsafe(const FailsafeEvent& e) {
 bool ChaosInjector::AllWithinBounds() const {
   for (const ChaosInjection& inj : injections_) {
     if (!inj.exercised) continue;
-    if (!inj.answered() || inj.time_to_action() > ChaosExpected(inj.fault).bound_s) return false;
+    if (!inj.answered() || inj.time_to_action() > ChaosExpected(inj.fault, cfg_.link).bound_s)
+      return false;
     if (inj.fault == ChaosFault::kPilotTakeover && inj.t_reengage >= 0 &&
         inj.t_back_in_control < 0) {
       return false;
@@ -290,7 +312,7 @@ Json ChaosInjector::Summary() const {
   Json faults = Json::object();
   for (int i = 0; i < kN; ++i) {
     const auto f = static_cast<ChaosFault>(i);
-    const ChaosExpectation x = ChaosExpected(f);
+    const ChaosExpectation x = ChaosExpected(f, cfg_.link);
     int injected = 0, exercised = 0, answered = 0, within = 0;
     double max_s = -1, sum_s = 0;
     for (const ChaosInjection& inj : injections_) {
@@ -337,7 +359,7 @@ Json ChaosInjector::Summary() const {
     if (inj.t_trigger >= 0) j["t_trigger_s"] = inj.t_trigger;
     if (inj.answered()) {
       j["time_to_action_ms"] = std::round(1000 * inj.time_to_action());
-      j["within_bound"] = inj.time_to_action() <= ChaosExpected(inj.fault).bound_s;
+      j["within_bound"] = inj.time_to_action() <= ChaosExpected(inj.fault, cfg_.link).bound_s;
     }
     if (inj.t_reengage >= 0) {
       j["reengage_to_control_ms"] =
@@ -347,6 +369,7 @@ Json ChaosInjector::Summary() const {
     list.push_back(j);
   }
   return {{"seed", cfg_.seed},
+          {"link", ChaosLinkName(cfg_.link)},
           {"faults", faults},
           {"reengage",
            {{"requested", reengaged},

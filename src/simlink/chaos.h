@@ -1,15 +1,19 @@
 // Chaos for software in the loop: faults injected at random, from a seed,
-// into a SITL flight (the SimAutopilot and what the mission around it
-// reads), each matched with the failsafe supervisor's answer and timed.
+// into a SITL flight (the simulated drone, MAVLink's SimAutopilot or
+// ARSDK's SimAnafi, and what the mission around it reads), each matched with
+// the failsafe supervisor's answer and timed.
 //
 // One fault at a time: after a quiet gap drawn from the rates (a Poisson
 // process over the flight clock), one fault starts, lasts its drawn time,
 // is cleared, and the next gap starts only once the supervisor is back to
 // "continue" (or the sortie ended), so every answer is the answer to one
-// fault. Faults and how they are injected:
+// fault. Faults and how they are injected (the drone's side through
+// ChaosTarget, simlink/chaos_target.h, which maps each to the link's own
+// means):
 //
-//   link_lost        SimAutopilot::set_transmitting(false) for a while
-//   position_lost    SimAutopilot::set_position_valid(false) for a while
+//   link_lost        the drone stops transmitting for a while
+//   position_lost    the drone reports no position for a while (MAVLink: no
+//                    position messages; Anafi: PositionChanged without fix)
 //   video_stall      no video frame reaches the mission (video_stalled())
 //   corrupt_frames   frames that fail to decode (frame_corrupt(); the
 //                    source reports video_error and drops them)
@@ -17,12 +21,12 @@
 //                    timed from the write that failed (OnWriterFront), or
 //                    from the disk going full while a write was under way;
 //                    sink_error is latched, so the sortie then ends
-//   pilot_takeover   SimulatePilotTakeover, then the operator re-engages
-//                    (take_reengage()) after the drawn time
-//   battery_low      InjectFault: battery 15 %; the drone returns, the
-//                    sortie ends
-//   battery_critical InjectFault: battery 5 %; the drone lands, the sortie
-//                    ends
+//   pilot_takeover   the pilot takes the sticks (MAVLink: the RC mode
+//                    switch; Anafi: the SkyController's piloting source),
+//                    then the operator re-engages (take_reengage()) after
+//                    the drawn time
+//   battery_low      battery 15 %; the drone returns, the sortie ends
+//   battery_critical battery 5 %; the drone lands, the sortie ends
 //
 // Times are on the flight clock: the sum of the sorties' sim times.
 #ifndef DOAC_SIMLINK_CHAOS_H_
@@ -37,7 +41,7 @@
 #include <vector>
 
 #include "core/config.h"  // Json
-#include "simlink/sim_autopilot.h"
+#include "simlink/chaos_target.h"
 #include "vehicle/failsafe.h"
 
 namespace doac {
@@ -56,17 +60,28 @@ enum class ChaosFault {
 // "link_lost", "position_lost", ...
 const char* ChaosFaultName(ChaosFault f);
 
+// The link the chaos flight flies over, which sets the drone's answers.
+enum class ChaosLink {
+  kMavlink,  // doac's MavlinkVehicle and the simulated PX4 / ArduPilot
+  kArsdk,    // doac's AnafiVehicle and the simulated Anafi behind a SkyController
+};
+// "mavlink", "arsdk".
+const char* ChaosLinkName(ChaosLink link);
+
 // What the supervisor must do for a fault, and by when (docs/flight.md's
-// fault table; disk_full has no row there: its bound is this code's).
+// fault tables: MAVLink's "Fault table (software in the loop)", the Anafi's
+// "Fault table (Anafi)"; disk_full has no row there: its bound is this
+// code's).
 struct ChaosExpectation {
   std::string action;               // "hold", "return", "land", "yield"
   std::vector<std::string> causes;  // any of these FailsafeConditionName()s
   double bound_s = 0;               // fault (or first failing write) -> action
 };
-ChaosExpectation ChaosExpected(ChaosFault f);
+ChaosExpectation ChaosExpected(ChaosFault f, ChaosLink link = ChaosLink::kMavlink);
 
 struct ChaosConfig {
   uint64_t seed = 1;
+  ChaosLink link = ChaosLink::kMavlink;  // the expectations' link
   // Faults per hour of flight, by ChaosFault.
   std::array<double, static_cast<int>(ChaosFault::kCount)> per_hour = {20, 20, 20, 20, 6, 10, 4, 3};
   // How long each fault lasts (s), drawn uniformly in [min, max]; for a
@@ -76,8 +91,8 @@ struct ChaosConfig {
   std::array<double, static_cast<int>(ChaosFault::kCount)> max_s = {8, 8, 5, 2, 60, 10, 0, 0};
   double start_grace_s = 5;  // after each sortie's start, no fault
   double settle_s = 2;       // after the supervisor is back to continue, no fault
-  // A takeover's re-engage must have put the autopilot back in control
-  // within this (s).
+  // A takeover's re-engage must have put doac back in control within this
+  // (s).
   double answer_window_s = 5;
 };
 
@@ -93,7 +108,7 @@ struct ChaosInjection {
   double t_action = -1;   // the supervisor's matching action (flight clock)
   std::string action, cause;
   double t_reengage = -1;         // takeover: the operator's re-engage
-  double t_back_in_control = -1;  // takeover: the autopilot in OFFBOARD/GUIDED again
+  double t_back_in_control = -1;  // takeover: doac in control again (ChaosTarget::InControl)
   // The monotonic clock at injection, trigger and action (disk_full is
   // timed on it: the capture writer is not in lockstep).
   double wall_inject = 0, wall_trigger = 0, wall_action = -1;
@@ -108,12 +123,14 @@ class ChaosInjector {
  public:
   explicit ChaosInjector(const ChaosConfig& cfg);
 
-  // A sortie starts at flight time `flight_t0` with a fresh autopilot;
-  // `set_disk_full(true/false)` makes capture writes fail / work again.
-  void BeginSortie(SimAutopilot* ap, double flight_t0, std::function<void(bool)> set_disk_full);
+  // A sortie starts at flight time `flight_t0` with a fresh drone (null:
+  // no vehicle faults take effect); `set_disk_full(true/false)` makes
+  // capture writes fail / work again.
+  void BeginSortie(ChaosTarget* drone, double flight_t0, std::function<void(bool)> set_disk_full);
   // Before each world step, on the loop's thread, at the world's time.
   void Tick(double world_t);
-  // The sortie is over: undoes a fault still on. Its autopilot goes away.
+  // The sortie is over and its drone gone: undoes a fault still on (the
+  // disk) without touching the drone again.
   void EndSortie();
 
   // The supervisor's log (its event times on the sortie's world clock).
@@ -155,7 +172,7 @@ class ChaosInjector {
 
   ChaosConfig cfg_;
   std::mt19937_64 rng_;
-  SimAutopilot* ap_ = nullptr;
+  ChaosTarget* drone_ = nullptr;
   std::function<void(bool)> set_disk_full_;
   int sortie_ = 0;
   double flight_t0_ = 0, world_t_ = 0;

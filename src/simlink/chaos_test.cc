@@ -42,7 +42,8 @@ TEST(Chaos, LostPositionIsTimedFromInjectionToTheMatchingHold) {
   sim::World world(sim::WorldConfig{}, 1);
   SimAutopilot ap(&world, "udp://:0", SimAutopilotConfig{});
   ChaosInjector chaos(Only(ChaosFault::kPositionLost));
-  chaos.BeginSortie(&ap, 100, nullptr);  // the flight clock runs 100 s ahead of the world
+  const auto drone = ChaosTargetOf(&ap);
+  chaos.BeginSortie(drone.get(), 100, nullptr);  // the flight clock runs 100 s ahead of the world
   const double t = TickUntilInjected(&chaos, 0, 60);
   ASSERT_GE(t, 1.0);  // not within the start's grace
   const ChaosInjection& inj = chaos.injections().at(0);
@@ -66,7 +67,8 @@ TEST(Chaos, ALateAnswerBreaksTheBound) {
   sim::World world(sim::WorldConfig{}, 1);
   SimAutopilot ap(&world, "udp://:0", SimAutopilotConfig{});
   ChaosInjector chaos(Only(ChaosFault::kLinkLost, 2));
-  chaos.BeginSortie(&ap, 0, nullptr);
+  const auto drone = ChaosTargetOf(&ap);
+  chaos.BeginSortie(drone.get(), 0, nullptr);
   const double t = TickUntilInjected(&chaos, 0, 60);
   ASSERT_GE(t, 0);
   EXPECT_FALSE(chaos.AllWithinBounds());  // not answered at all yet
@@ -81,7 +83,8 @@ TEST(Chaos, NextFaultWaitsUntilTheSupervisorIsBackToContinue) {
   c.min_s[static_cast<int>(ChaosFault::kVideoStall)] = 1;
   c.max_s[static_cast<int>(ChaosFault::kVideoStall)] = 1;
   ChaosInjector chaos(c);
-  chaos.BeginSortie(&ap, 0, nullptr);
+  const auto drone = ChaosTargetOf(&ap);
+  chaos.BeginSortie(drone.get(), 0, nullptr);
   const double t = TickUntilInjected(&chaos, 0, 60);
   ASSERT_GE(t, 0);
   EXPECT_TRUE(chaos.video_stalled());
@@ -93,6 +96,40 @@ TEST(Chaos, NextFaultWaitsUntilTheSupervisorIsBackToContinue) {
   chaos.OnFailsafe(Action(s, FailsafeAction::kContinue, FailsafeCondition::kCount));
   for (; s < t + 90 && chaos.injections().size() < 2; s += 1.0 / 30) chaos.Tick(s);
   EXPECT_EQ(chaos.injections().size(), 2u);
+}
+
+// Over ARSDK the bounds are the Anafi's: its events come at once, so a
+// takeover and a battery drop are answered within 0.5 s, and a lost link is
+// the heartbeat's alone (its position does not age).
+TEST(Chaos, TheAnafisBoundsAreItsOwn) {
+  EXPECT_EQ(ChaosExpected(ChaosFault::kPilotTakeover, ChaosLink::kArsdk).bound_s, 0.5);
+  EXPECT_EQ(ChaosExpected(ChaosFault::kPilotTakeover, ChaosLink::kMavlink).bound_s, 1.1);
+  EXPECT_EQ(ChaosExpected(ChaosFault::kLinkLost, ChaosLink::kArsdk).causes,
+            std::vector<std::string>{"lost_heartbeat"});
+  EXPECT_EQ(ChaosExpected(ChaosFault::kVideoStall, ChaosLink::kArsdk).bound_s,
+            ChaosExpected(ChaosFault::kVideoStall, ChaosLink::kMavlink).bound_s);
+
+  sim::World world(sim::WorldConfig{}, 1);
+  SimAnafiConfig dc;
+  dc.bind_host = "127.0.0.1";
+  dc.discovery_port = 0;
+  dc.skycontroller = true;
+  SimAnafi anafi(&world, dc);
+  ChaosConfig c = Only(ChaosFault::kPilotTakeover, 4);
+  c.link = ChaosLink::kArsdk;
+  ChaosInjector chaos(c);
+  const auto drone = ChaosTargetOf(&anafi);
+  chaos.BeginSortie(drone.get(), 0, nullptr);
+  const double t = TickUntilInjected(&chaos, 0, 60);
+  ASSERT_GE(t, 0);
+  // 0.6 s: within MAVLink's bound (1.1 s), not the Anafi's (0.5 s).
+  chaos.OnFailsafe(Action(t + 0.6, FailsafeAction::kContinue, FailsafeCondition::kPilotTakeover,
+                          /*may_command=*/false));
+  ASSERT_TRUE(chaos.injections()[0].answered());
+  EXPECT_FALSE(chaos.AllWithinBounds());
+  const Json s = chaos.Summary();
+  EXPECT_EQ(s["link"], "arsdk");
+  EXPECT_EQ(s["faults"]["pilot_takeover"]["bound_ms"], 500);
 }
 
 }  // namespace

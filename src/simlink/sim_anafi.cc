@@ -46,8 +46,14 @@ SimAnafi::SimAnafi(sim::World* world, const SimAnafiConfig& cfg)
   } else {
     state_ = as::kHovering;
   }
+  if (cfg_.skycontroller) source_ = as::kPilotingSkyController;  // its sticks, by default
   next_nav_ = next_pos_ = world_->t();
   now_ = world_->t();
+}
+
+void SimAnafi::InjectFault(std::function<void(sim::World*)> f) {
+  std::lock_guard<std::mutex> lock(fault_mu_);
+  faults_.push_back(std::move(f));
 }
 
 SimAnafi::~SimAnafi() = default;
@@ -109,7 +115,8 @@ void SimAnafi::Handle(const as::Message& m) {
     pcmd_ = *p;
     pcmd_t_ = world_->t();
     const bool active = (p->flag && (p->roll || p->pitch)) || p->yaw || p->gaz;
-    if (active) EndMove(as::kMoveInterrupted);  // the pilot takes over
+    // The controller's sticks interrupt a move, when they fly at all.
+    if (active && source_ == as::kPilotingController) EndMove(as::kMoveInterrupted);
   } else if (std::holds_alternative<as::TakeOff>(m)) {
     if (state_ == as::kLanded) SetState(as::kTakingOff);
   } else if (std::holds_alternative<as::Landing>(m)) {
@@ -170,6 +177,11 @@ void SimAnafi::Handle(const as::Message& m) {
     Send(as::AllSettingsChanged{});
   } else if (std::holds_alternative<as::AllStates>(m)) {
     SendAllStates();
+  } else if (auto* ps = std::get_if<as::SetPilotingSource>(&m)) {
+    if (!cfg_.skycontroller) return;  // a drone on its own has no SkyController to ask
+    source_ = ps->source == as::kPilotingController ? as::kPilotingController
+                                                    : as::kPilotingSkyController;
+    Send(as::PilotingSourceChanged{source_});
   } else if (auto* ph = std::get_if<as::TakePhoto>(&m)) {
     const int n = ++photos_;
     as::PhotoProgress pr;
@@ -211,11 +223,16 @@ void SimAnafi::SendAllStates() {
   Send(h);
   SendPosition();
   SendNavdata();
+  if (cfg_.skycontroller) Send(as::PilotingSourceChanged{source_});
   Send(as::AllStatesChanged{});
 }
 
 void SimAnafi::SendPosition() {
   const Telemetry t = world_->GetTelemetry();
+  if (!position_valid_) {
+    Send(as::PositionChanged{as::kPositionUnknown, as::kPositionUnknown, as::kPositionUnknown});
+    return;
+  }
   Send(as::PositionChanged{t.lat_deg, t.lon_deg, t.alt_abs_m});
 }
 
@@ -243,6 +260,20 @@ void SimAnafi::SendNavdata() {
 }
 
 void SimAnafi::Step(double dt) {
+  {
+    std::vector<std::function<void(sim::World*)>> faults;
+    {
+      std::lock_guard<std::mutex> lock(fault_mu_);
+      faults.swap(faults_);
+    }
+    for (auto& f : faults) f(world_);
+  }
+  if (pilot_takeover_.exchange(false) && cfg_.skycontroller &&
+      source_ != as::kPilotingSkyController) {
+    source_ = as::kPilotingSkyController;
+    EndMove(as::kMoveInterrupted);
+    Send(as::PilotingSourceChanged{source_});
+  }
   sim::DroneState& d = world_->mutable_drone();
   const double alt = d.altitude();
   Command cmd;
@@ -286,7 +317,8 @@ void SimAnafi::Step(double dt) {
           const double wmax = cfg_.move_yaw_dps * kDeg;
           cmd.yaw_rate = static_cast<float>(std::clamp(2.0 * yaw_err, -wmax, wmax));
         }
-      } else if (world_->t() - pcmd_t_ <= cfg_.pcmd_timeout_s) {
+      } else if (world_->t() - pcmd_t_ <= cfg_.pcmd_timeout_s &&
+                 source_ == as::kPilotingController) {
         cmd = as::CommandFromPcmd(pcmd_, limits_, cfg_.drag_per_s);
       }
       SetState(cmd.IsZero() ? as::kHovering : as::kFlying);

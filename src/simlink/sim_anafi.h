@@ -14,6 +14,12 @@
 //   `position_hz` (1 Hz); flying state, battery, settings and photo
 //   progress when they change, on the acknowledged buffer.
 // - PCMD stops for `pcmd_timeout_s`: the drone holds position.
+// - With `skycontroller`, the drone as reached through a SkyController 3
+//   (which relays the link and has its own sticks): the piloting source
+//   (skyctrl.CoPilotingState.pilotingSource) is the SkyController's sticks
+//   until the controller asks for it (setPilotingSource); while the sticks
+//   have it the controller's PCMD are received but not flown (centred
+//   sticks: the drone holds position).
 //
 // Time is the world's: Step(dt) advances it (lockstep tests), Run() paces
 // it against the wall clock.
@@ -21,8 +27,11 @@
 #define DOAC_SIMLINK_SIM_ANAFI_H_
 
 #include <atomic>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <vector>
 
 #include "arsdk/endpoint.h"
 #include "arsdk/net.h"
@@ -49,6 +58,7 @@ struct SimAnafiConfig {
   double move_yaw_dps = 45.0;
   double navdata_hz = 5;
   double position_hz = 1;
+  bool skycontroller = false;  // reached through a SkyController (above); false: direct Wi-Fi
   arsdk::EndpointConfig link;
 };
 
@@ -67,14 +77,28 @@ class SimAnafi {
   // Services and steps against the wall clock at `rate_hz` until `stop`.
   void Run(const std::atomic<bool>& stop, double rate_hz = 50);
 
-  // Test hook: a dead radio. While false nothing at all is sent.
+  // Fault hooks (the chaos flight, simlink/chaos_target.h), safe from any
+  // thread. A dead radio: while false nothing at all is sent.
   void set_transmitting(bool on) { transmitting_ = on; }
+  // A lost GPS fix: while false PositionChanged carries 500 (no fix), at
+  // its own rate.
+  void set_position_valid(bool on) { position_valid_ = on; }
+  // The pilot takes the SkyController's sticks: at the next Step the
+  // piloting source becomes the SkyController's (and is reported); the
+  // controller gets it back only by asking. No effect without
+  // `skycontroller`.
+  void SimulatePilotTakeover() { pilot_takeover_ = true; }
+  // Runs `f` on the world at the next Step, on the stepping thread (e.g.
+  // drain the battery).
+  void InjectFault(std::function<void(sim::World*)> f);
 
   int discovery_port() const { return discovery_->port(); }
   int c2d_port() const { return socket_->port(); }
   bool connected() const { return connected_; }
   double now() const { return now_; }  // sim time, readable from any thread
   int32_t flying_state() const { return state_; }
+  // arsdk::PilotingSourceKind; kPilotingController without `skycontroller`.
+  int32_t piloting_source() const { return source_; }
   uint64_t pcmd_received() const { return pcmds_; }
   uint64_t datagrams_sent() const { return datagrams_sent_; }
   int photos() const { return photos_; }
@@ -103,6 +127,11 @@ class SimAnafi {
   std::string peer_host_;
   std::atomic<bool> connected_{false};
   std::atomic<bool> transmitting_{true};
+  std::atomic<bool> position_valid_{true};
+  std::atomic<bool> pilot_takeover_{false};
+  std::atomic<int32_t> source_{arsdk::kPilotingController};
+  std::mutex fault_mu_;
+  std::vector<std::function<void(sim::World*)>> faults_;
   std::atomic<int32_t> state_{0};
   arsdk::PilotingLimits limits_;
   arsdk::Pcmd pcmd_;

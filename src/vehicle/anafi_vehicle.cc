@@ -136,6 +136,9 @@ void AnafiVehicle::Handle(const as::Message& m) {
       tel_.has_gps = true;
       tel_.lat_deg = p->latitude, tel_.lon_deg = p->longitude, tel_.alt_abs_m = p->altitude;
       update_local();
+    } else {  // 500: the fix is lost; the last position is no position
+      tel_.has_gps = false;
+      tel_.has_local = false;
     }
   } else if (auto* h = std::get_if<as::HomeChanged>(&m)) {
     if (std::abs(h->latitude) <= 90 && std::abs(h->longitude) <= 180) {
@@ -163,6 +166,10 @@ void AnafiVehicle::Handle(const as::Message& m) {
     flying_state_ = f->state;
   } else if (auto* n = std::get_if<as::NavigateHomeStateChanged>(&m)) {
     home_state_ = n->state;
+  } else if (auto* ps = std::get_if<as::PilotingSourceChanged>(&m)) {
+    piloting_source_ = ps->source;
+  } else if (std::holds_alternative<as::AllStatesChanged>(m)) {
+    all_states_ = true;
   } else if (auto* t = std::get_if<as::MaxTiltChanged>(&m)) {
     if (t->current > 0) limits_.max_tilt_deg = t->current, limits_known_ |= kTiltKnown;
   } else if (auto* v = std::get_if<as::MaxVerticalSpeedChanged>(&m)) {
@@ -177,7 +184,9 @@ void AnafiVehicle::Handle(const as::Message& m) {
 as::Pcmd AnafiVehicle::PcmdNow(double now) {
   const bool fresh = now - cmd_time_ <= cfg_.setpoint_timeout_s;
   const bool link = last_rx_ >= 0 && now - last_rx_ <= cfg_.link_timeout_s;
-  if (!streaming_ || !fresh || !link || !Airborne(flying_state_) || limits_known_ != kAllLimits) {
+  const bool pilot = piloting_source_ == as::kPilotingSkyController;  // the sticks fly
+  if (!streaming_ || !fresh || !link || pilot || !Airborne(flying_state_) ||
+      limits_known_ != kAllLimits) {
     return as::Pcmd{};
   }
   bool saturated = false;
@@ -229,9 +238,11 @@ VehicleStatus AnafiVehicle::GetStatus() {
   s.last_heartbeat_s = last_rx_;
   s.connected = last_rx_ >= 0 && clock_() - last_rx_ <= cfg_.link_timeout_s;
   s.armed = flying_state_ >= 0 && flying_state_ != as::kLanded && flying_state_ != as::kEmergency;
-  s.in_control = Airborne(flying_state_) && streaming_;
+  const bool pilot = piloting_source_ == as::kPilotingSkyController;
+  s.in_control = Airborne(flying_state_) && streaming_ && !pilot;
   s.streaming = !stopped_;
-  s.mode = as::FlyingStateName(flying_state_);
+  s.mode =
+      std::string(as::FlyingStateName(flying_state_)) + (pilot ? ", SkyController sticks" : "");
   return s;
 }
 
@@ -283,7 +294,7 @@ bool AnafiVehicle::WaitFor(const std::function<bool()>& pred, double timeout_s) 
 bool AnafiVehicle::WaitConnected(double timeout_s) {
   return WaitFor(
       [this] {
-        return limits_known_ == kAllLimits && flying_state_ >= 0 && last_rx_ >= 0 &&
+        return limits_known_ == kAllLimits && flying_state_ >= 0 && all_states_ && last_rx_ >= 0 &&
                clock_() - last_rx_ <= cfg_.link_timeout_s;
       },
       timeout_s);
@@ -299,6 +310,11 @@ int32_t AnafiVehicle::flying_state() const {
   return flying_state_;
 }
 
+int32_t AnafiVehicle::piloting_source() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return piloting_source_;
+}
+
 VehicleResult AnafiVehicle::Engage() {
   if (!WaitConnected(cfg_.connect_timeout_s)) {
     return VehicleResult::Fail(VehicleResult::kNoLink,
@@ -310,6 +326,21 @@ VehicleResult AnafiVehicle::Engage() {
     return VehicleResult::Fail(VehicleResult::kDenied, std::string("anafi: the drone is ") +
                                                            as::FlyingStateName(state) +
                                                            ": not ours to take over");
+  }
+  // The piloting source, unless it is known to be ours: a SkyController in
+  // the loop answers (and must grant it when its sticks have it); a drone on
+  // direct Wi-Fi has no SkyController and ignores the command.
+  const int32_t source = piloting_source();
+  if (source != as::kPilotingController) {
+    endpoint_->Send(as::SetPilotingSource{as::kPilotingController}, MonotonicSeconds());
+  }
+  if (source == as::kPilotingSkyController) {
+    if (!WaitFor([this] { return piloting_source_ == as::kPilotingController; },
+                 cfg_.command_timeout_s)) {
+      return VehicleResult::Fail(VehicleResult::kDenied,
+                                 "anafi: the SkyController kept the piloting source (its pilot "
+                                 "has the sticks)");
+    }
   }
   return StartOffboard();
 }

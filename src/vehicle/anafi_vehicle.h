@@ -12,13 +12,23 @@
 //   (arsdk/piloting.h). No PCMD goes out non-zero before those are known.
 // - Failsafe: the streamed PCMD is zero (flag 0: hold position) whenever the
 //   caller's setpoint is older than `setpoint_timeout_s`, the link is silent
-//   for `link_timeout_s`, the drone is not hovering or flying, after
+//   for `link_timeout_s`, the drone is not hovering or flying, a
+//   SkyController's sticks have it (below), after
 //   StopOffboard(), Land() or ReturnToLaunch() (until StartOffboard()), and
 //   when this object is destroyed.
 // - Telemetry from events: PositionChanged (GPS), AltitudeChanged (above
 //   take-off), SpeedChanged (NED), AttitudeChanged (heading), battery,
 //   gimbal attitude. Local NED is GPS relative to the drone's home
-//   (HomeChanged, sent with the settings); none until the home is known.
+//   (HomeChanged, sent with the settings); none until the home is known,
+//   and none while PositionChanged says there is no fix (500).
+// - Pilot takeover, through a SkyController: its pilotingSource event
+//   (skyctrl.CoPilotingState) names who pilots. While it is the
+//   SkyController's own sticks doac is not in control (GetStatus), so the
+//   supervisor yields. Engage() asks for the source (setPilotingSource
+//   Controller) unless it is known to be doac's, and when the sticks have
+//   it waits until the SkyController grants it. Without a SkyController
+//   (direct Wi-Fi) the drone ignores the request, no event comes and
+//   nothing else changes.
 // - Take-off / landing / return: TakeOff, Landing, NavigateHome on the
 //   acknowledged buffer, supervised through FlyingStateChanged.
 // - Camera: camera.take_photo (main camera).
@@ -77,7 +87,10 @@ class AnafiVehicle : public Vehicle {
   VehicleResult StartOffboard() override;
   VehicleResult StopOffboard() override;
   // Waits for the link and the piloting limits; the drone must be landed,
-  // taking off or airborne (not landing, not in emergency).
+  // taking off or airborne (not landing, not in emergency). Through a
+  // SkyController whose sticks have the drone, asks for the piloting
+  // source and fails (denied) when it is not granted within
+  // command_timeout_s.
   VehicleResult Engage() override;
   // From the ground: TakeOff, until the drone hovers (about a metre up);
   // RunTakeoff climbs the rest with PCMD through the safety layer.
@@ -87,10 +100,14 @@ class AnafiVehicle : public Vehicle {
   VehicleResult ReturnToLaunch() override;
   double Now() override { return clock_(); }
 
-  // Waits until the link is up and the piloting limits are known.
+  // Waits until the link is up, the piloting limits are known and the
+  // drone has sent all its states (AllStatesChanged).
   bool WaitConnected(double timeout_s);
   arsdk::PilotingLimits limits() const;
   int32_t flying_state() const;
+  // arsdk::PilotingSourceKind as the SkyController last said; -1: none heard
+  // (no SkyController in the loop).
+  int32_t piloting_source() const;
   uint64_t pcmd_sent() const { return pcmd_sent_; }
   uint64_t pcmd_saturated() const { return pcmd_saturated_; }
   uint64_t photos_saved() const { return photos_saved_; }
@@ -127,6 +144,8 @@ class AnafiVehicle : public Vehicle {
   bool gimbal_known_ = false;
   int32_t flying_state_ = -1;
   int32_t home_state_ = -1;
+  int32_t piloting_source_ = -1;
+  bool all_states_ = false;  // AllStatesChanged: the answer to AllStates is complete
   Command cmd_;
   double cmd_time_ = -1e9;
   bool streaming_ = true;  // false after StopOffboard / Land / ReturnToLaunch
