@@ -128,7 +128,10 @@ mission:
     enabled: true                 # plan the whole herd; false: one animal at a time, largest first
     capture_range_m: 20.0         # slant distance from a viewpoint to its animal; m in (0, 1000]
     max_fill: 0.6                 # a tall animal's viewpoint is moved out until it fills at most this share of the frame's height; in (0, 1]
-    view_depression_deg: 34.0     # camera depression at a viewpoint (sets its height); deg in (0, 90]
+    view_depression_deg: 34.0     # camera depression at a viewpoint (sets its height) while the camera's pitch is unknown, or with view_follows_camera off; deg in (0, 90]
+    view_follows_camera: true     # the depression at a viewpoint follows the camera's pitch (telemetry, else vehicle.gimbal_pitch_deg): that pitch below the horizon plus view_below_axis_deg, at most max_view_depression_deg
+    view_below_axis_deg: 4.0      # at a viewpoint the animal stands this far below the camera's axis; deg in [-45, 45]
+    max_view_depression_deg: 41.0  # steepest view at a viewpoint (a capture is usable up to 45 degrees at the camera); deg in (0, 90]
     transit_alt_m: 20.0           # height between viewpoints (above every FID with altitude_weight); m in (0, 10000]
     descend_radius_m: 10.0        # leave the transit height this far from the viewpoint; m in [0, 1000]
     stage_m: 20.0                 # the last run to a viewpoint is flown along its line of sight, descending from the transit height, so the camera sees where the drone comes down; m in [0, 1000]

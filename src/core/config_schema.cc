@@ -316,7 +316,16 @@ Schema Build() {
           "a tall animal's viewpoint is moved out until it fills at most this share of the "
           "frame's height"));
   key(Num("mission.herd.view_depression_deg", 34, Above(0, 90), kDeg,
-          "camera depression at a viewpoint (sets its height)"));
+          "camera depression at a viewpoint (sets its height) while the camera's pitch is "
+          "unknown, or with view_follows_camera off"));
+  key(Bool("mission.herd.view_follows_camera", true,
+           "the depression at a viewpoint follows the camera's pitch (telemetry, else "
+           "vehicle.gimbal_pitch_deg): that pitch below the horizon plus view_below_axis_deg, at "
+           "most max_view_depression_deg"));
+  key(Num("mission.herd.view_below_axis_deg", 4, In(-45, 45), kDeg,
+          "at a viewpoint the animal stands this far below the camera's axis"));
+  key(Num("mission.herd.max_view_depression_deg", 41, Above(0, 90), kDeg,
+          "steepest view at a viewpoint (a capture is usable up to 45 degrees at the camera)"));
   key(Num("mission.herd.transit_alt_m", 20, Above(0, 10000), kM,
           "height between viewpoints (above every FID with altitude_weight)"));
   key(Num("mission.herd.descend_radius_m", 10, In(0, 1000), kM,

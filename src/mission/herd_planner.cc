@@ -27,6 +27,9 @@ HerdConfig HerdConfigFromConfig(const Json& config) {
   num("capture_range_m", &c.capture_range_m);
   num("max_fill", &c.max_fill);
   num("view_depression_deg", &c.view_depression_deg);
+  c.view_follows_camera = GetBool(s, "view_follows_camera", c.view_follows_camera, w);
+  num("view_below_axis_deg", &c.view_below_axis_deg);
+  num("max_view_depression_deg", &c.max_view_depression_deg);
   num("transit_alt_m", &c.transit_alt_m);
   num("descend_radius_m", &c.descend_radius_m);
   num("arrive_radius_m", &c.arrive_radius_m);
@@ -65,6 +68,12 @@ HerdConfig HerdConfigFromConfig(const Json& config) {
   }
   if (!(c.view_depression_deg > 0 && c.view_depression_deg < 90)) {
     throw Error(w + ".view_depression_deg: must be between 0 and 90 degrees");
+  }
+  if (!(c.max_view_depression_deg > 0 && c.max_view_depression_deg < 90)) {
+    throw Error(w + ".max_view_depression_deg: must be between 0 and 90 degrees");
+  }
+  if (!(std::fabs(c.view_below_axis_deg) < 45)) {
+    throw Error(w + ".view_below_axis_deg: must be between -45 and 45 degrees");
   }
   if (!(c.max_overlap_frac >= 0 && c.max_overlap_frac <= 1)) {
     throw Error(w + ".max_overlap_frac: must be in [0, 1]");
@@ -106,6 +115,14 @@ double HerdPlanner::ClosestShare(const HerdRoster& roster, const SpeciesOfEntry&
   return share;
 }
 
+double HerdPlanner::DepressionDeg() const {
+  if (!cfg_.view_follows_camera || !std::isfinite(camera_pitch_deg_)) {
+    return cfg_.view_depression_deg;
+  }
+  return std::clamp(-camera_pitch_deg_ + cfg_.view_below_axis_deg, 1.0,
+                    cfg_.max_view_depression_deg);
+}
+
 HerdPlan HerdPlanner::Viewpoint(const RosterEntry& r, Pose flank, double offset_rad) const {
   HerdPlan p;
   p.individual = r.id;
@@ -115,7 +132,7 @@ HerdPlan HerdPlanner::Viewpoint(const RosterEntry& r, Pose flank, double offset_
   p.animal_e = r.east_m;
   // Line of sight that shows `flank`: heading minus the flank's relative azimuth.
   p.look_rad = Wrap(r.heading_rad - FlankRel(flank) + offset_rad);
-  const double dep = cfg_.view_depression_deg * kDeg;
+  const double dep = DepressionDeg() * kDeg;
   double range = cfg_.capture_range_m;
   if (focal_px_ > 0 && frame_h_ > 0 && r.height_m > 0) {
     range = std::max(range, focal_px_ * r.height_m / (cfg_.max_fill * frame_h_));
@@ -300,7 +317,7 @@ std::optional<HerdPlan> HerdPlanner::SeenNow(const RosterEntry& r, Pose flank, d
 
 void HerdPlanner::SetWatch(HerdPlan* p, const HerdRoster& roster, const SpeciesOfEntry& species,
                            double t) const {
-  const double dep = cfg_.view_depression_deg * kDeg;
+  const double dep = DepressionDeg() * kDeg;
   const double top = std::max(cfg_.transit_alt_m, p->alt_m);
   const double un = std::cos(p->look_rad), ue = std::sin(p->look_rad);
   const double longest = (top - p->alt_m) / std::sin(dep);
@@ -390,7 +407,7 @@ void HerdPlanner::PushOut(const HerdRoster& roster, const SpeciesOfEntry& specie
 Command HerdPlanner::SteerPounce(const HerdPlan& plan, const HerdRoster& roster,
                                  const SpeciesOfEntry& species, const DronePose& drone,
                                  double max_speed_mps, bool go_in) const {
-  const double dep = cfg_.view_depression_deg * kDeg;
+  const double dep = DepressionDeg() * kDeg;
   const double un = std::cos(plan.look_rad), ue = std::sin(plan.look_rad);
   const double behind = Behind(plan, drone);  // metres short of the viewpoint on the line
   const double rn = drone.north_m - plan.north_m, re = drone.east_m - plan.east_m;

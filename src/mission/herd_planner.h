@@ -39,6 +39,7 @@
 #define DOAC_MISSION_HERD_PLANNER_H_
 
 #include <functional>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -54,10 +55,20 @@ struct HerdConfig {
   bool enabled = true;              // plan the herd (needs GPS telemetry); false: one by one
   double capture_range_m = 20;      // slant distance from a viewpoint to its animal
   double max_fill = 0.6;            // ...farther for an animal that would fill more of the frame
-  double view_depression_deg = 34;  // camera depression at the viewpoint
-  double transit_alt_m = 20;        // height between viewpoints
-  double descend_radius_m = 10;     // start descending this far from the viewpoint
-  double arrive_radius_m = 2.5;     // at the viewpoint within this (horizontal)
+  double view_depression_deg = 34;  // camera depression at the viewpoint (camera pitch unknown)
+  // With the camera's pitch known (telemetry or vehicle.gimbal_pitch_deg):
+  // the depression at the viewpoint is that pitch below the horizon plus
+  // view_below_axis_deg (the animal a little below the frame's centre),
+  // at most max_view_depression_deg. A steeper camera lets the viewpoint
+  // stand higher at the same slant range, farther from every animal in the
+  // disturbance metric (notes/issue-22.md: camera at -40 deg, 4.83 animals
+  // with both flanks per flight against 3.15 at -30).
+  bool view_follows_camera = true;
+  double view_below_axis_deg = 4;
+  double max_view_depression_deg = 41;  // the usable rule allows 45 at the camera
+  double transit_alt_m = 20;            // height between viewpoints
+  double descend_radius_m = 10;         // start descending this far from the viewpoint
+  double arrive_radius_m = 2.5;         // at the viewpoint within this (horizontal)
   double stage_m = 20;  // the last run to a viewpoint, along its line of sight, descending
   double transit_speed_mps = 3.0;     // far from every animal
   double near_speed_mps = 1.0;        // within slow_share x an animal's FID
@@ -182,6 +193,11 @@ class HerdPlanner {
     focal_px_ = focal_px;
     frame_h_ = frame_h;
   }
+  // The camera's pitch (deg, 0 horizon, -90 nadir; NaN: unknown), for
+  // view_follows_camera.
+  void SetCameraPitch(double pitch_deg) { camera_pitch_deg_ = pitch_deg; }
+  // The camera depression at viewpoints now (deg).
+  double DepressionDeg() const;
   const HerdConfig& config() const { return cfg_; }
 
  private:
@@ -212,6 +228,7 @@ class HerdPlanner {
   HerdConfig cfg_;
   double focal_px_ = 0;
   int frame_h_ = 0;
+  double camera_pitch_deg_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace doac

@@ -416,5 +416,33 @@ TEST(HerdPlanner, ATallAnimalIsViewedFromFarther) {
   EXPECT_NEAR(slant, 7166 * 5.0 / (0.6 * 2160), 0.05);
 }
 
+TEST(HerdPlanner, TheViewpointFollowsTheCamerasPitch) {
+  HerdConfig cfg;
+  HerdPlanner p(cfg);
+  RosterEntry zebra;
+  zebra.height_m = 1.5;
+  zebra.has_position = zebra.has_heading = true;
+  EXPECT_DOUBLE_EQ(p.DepressionDeg(), cfg.view_depression_deg);  // pitch unknown
+  p.SetCameraPitch(-30);
+  EXPECT_DOUBLE_EQ(p.DepressionDeg(), 30 + cfg.view_below_axis_deg);
+  const HerdPlan low = p.Viewpoint(zebra, Pose::kLeft);
+  p.SetCameraPitch(-36);
+  const HerdPlan high = p.Viewpoint(zebra, Pose::kLeft);
+  EXPECT_DOUBLE_EQ(p.DepressionDeg(), 36 + cfg.view_below_axis_deg);
+  // The same slant range from higher up: nearer over the ground, farther
+  // from the animal in the disturbance metric (height counts 1.5 times).
+  EXPECT_GT(high.alt_m, low.alt_m + 1);
+  const RosterEntry& z = zebra;
+  const SpeciesProfile s;
+  EXPECT_GT(p.DisturbanceDistance(z, s, high.north_m, high.east_m, high.alt_m),
+            p.DisturbanceDistance(z, s, low.north_m, low.east_m, low.alt_m));
+  p.SetCameraPitch(-90);  // a camera looking straight down: at most the steepest usable view
+  EXPECT_DOUBLE_EQ(p.DepressionDeg(), cfg.max_view_depression_deg);
+  cfg.view_follows_camera = false;
+  HerdPlanner fixed(cfg);
+  fixed.SetCameraPitch(-40);
+  EXPECT_DOUBLE_EQ(fixed.DepressionDeg(), cfg.view_depression_deg);
+}
+
 }  // namespace
 }  // namespace doac

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "mission/orbit_direction.h"
 #include "tracking/target_select.h"
@@ -462,6 +463,8 @@ void OrbitController::HerdDecide(double t, const DronePose& dp, ControlOutput* o
   guard_was_active_ = false;
 
   planner_.SetCamera(scene_.focal_px(), scene_.frame().height);
+  planner_.SetCameraPitch(scene_.frame().telemetry ? scene_.frame().telemetry->gimbal_pitch_deg
+                                                   : std::numeric_limits<double>::quiet_NaN());
   auto species = [this](const RosterEntry& r) -> const SpeciesProfile& {
     return SpeciesOfEntry(r);
   };
