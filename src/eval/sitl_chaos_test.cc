@@ -37,17 +37,23 @@ ChaosConfig Busy(uint64_t seed) {
   return c;
 }
 
-TEST(SitlChaos, EveryFaultIsAnsweredWithinItsBoundAndNoRecordBreaks) {
-  const std::string dir = Scratch("busy");
+// A flight of `flight_s` over the herd with `chaos`, files into `dir`.
+ChaosFlightResult Fly(const std::string& dir, double flight_s, const ChaosConfig& chaos,
+                      const std::string& policy = "orbit") {
   ChaosFlightOptions o;
-  o.flight_s = 120;
-  o.chaos = Busy(3);
+  o.flight_s = flight_s;
+  o.chaos = chaos;
   o.out_dir = dir;
   o.rss_every_s = 10;
   o.log = [](const std::string&) {};
   const Json cfg =
       SimMissionConfig(Json::object(), sim::LoadScenario("herd"), {"sim.restart_when_done=true"});
-  const ChaosFlightResult r = RunSitlChaosFlight(cfg, "orbit", 1, o);
+  return RunSitlChaosFlight(cfg, policy, 1, o);
+}
+
+TEST(SitlChaos, EveryFaultIsAnsweredWithinItsBoundAndNoRecordBreaks) {
+  const std::string dir = Scratch("busy");
+  const ChaosFlightResult r = Fly(dir, 120, Busy(3));
   const Json& s = r.summary;
   std::printf("%s", ChaosTable(s).c_str());
 
@@ -124,16 +130,9 @@ TEST(SitlChaos, AFullDiskHoldsEndsTheSortieAndTearsNoRecord) {
 // doac's AnafiVehicle did not answer (or answered late) fails the test.
 TEST(ArsdkChaos, EveryFaultIsAnsweredWithinTheAnafisBound) {
   const std::string dir = Scratch("arsdk");
-  ChaosFlightOptions o;
-  o.flight_s = 150;
-  o.chaos = Busy(7);
-  o.chaos.link = ChaosLink::kArsdk;
-  o.out_dir = dir;
-  o.rss_every_s = 10;
-  o.log = [](const std::string&) {};
-  const Json cfg =
-      SimMissionConfig(Json::object(), sim::LoadScenario("herd"), {"sim.restart_when_done=true"});
-  const ChaosFlightResult r = RunSitlChaosFlight(cfg, "orbit", 1, o);
+  ChaosConfig chaos = Busy(7);
+  chaos.link = ChaosLink::kArsdk;
+  const ChaosFlightResult r = Fly(dir, 150, chaos);
   const Json& s = r.summary;
   std::printf("%s", ChaosTable(s).c_str());
   EXPECT_EQ(s["link"], "arsdk");
