@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <future>
 #include <memory>
 #include <string>
 #include <utility>
@@ -66,8 +67,10 @@ void RunTrace(const TraceArgs& a) {
   if (a.every_n < 1) throw Error("--every-n " + std::to_string(a.every_n) + ": must be >= 1");
   if (a.max_frames < 0) throw Error("--max-frames: must be >= 0");
   RefuseOverwritingInput(a.out, {a.source}, "-o/--out");
+  // The models load while the video opens.
+  std::future<std::unique_ptr<Perceiver>> loading = StartLoadingPerceiver(a.perception);
   std::unique_ptr<VideoSource> src = OpenVideoSource(a.source);
-  std::unique_ptr<Perceiver> perceiver = MakePerceiver(a.perception);
+  std::unique_ptr<Perceiver> perceiver = loading.get();
 
   TraceVideoOptions o;
   o.every_n = a.every_n;

@@ -11,7 +11,7 @@
 #include "apps/doac/stdout_check.h"
 #include "core/closest_name.h"
 #include "core/error.h"
-#include "perception/cli_options.h"
+#include "perception/process_env.h"
 
 namespace doac::app {
 namespace {
@@ -29,14 +29,17 @@ CommandRegistrar::CommandRegistrar(const std::string& name, CommandSetup setup) 
 
 namespace {
 
+// Commands that run models set malloc's thresholds and libgomp's spin limit
+// before any library starts (perception/process_env.h): the dynamic loader
+// calls the executable's .preinit_array before every shared library's
+// initialiser.
+void Preinit(int argc, char** argv, char** envp) {
+  doac::SetModelProcessEnvironment(argc, argv, envp);
+}
+__attribute__((section(".preinit_array"), used)) void (*const kPreinit)(int, char**,
+                                                                        char**) = &Preinit;
+
 int Main(int argc, char** argv) {
-  // Commands that run models get libgomp's spin limit before it loads.
-  static const char* const kModelCommands[] = {"bench", "trace",     "replay",    "batch",
-                                               "fly",   "eval-pose", "train-pose"};
-  if (argc > 1 && std::any_of(std::begin(kModelCommands), std::end(kModelCommands),
-                              [&](const char* c) { return std::string(argv[1]) == c; })) {
-    doac::ReexecWithOmpSpinLimit(argv);
-  }
   CLI::App app{
       "doac: fly a camera drone so every wildlife photo it keeps is usable for\n"
       "individual re-identification (detect, orient, approach, capture)."};

@@ -393,6 +393,9 @@ TEST(TraceVideo, AModelRaisingInForwardEndsWithOneLineNamingIt) {
     po.detector_path = det;
     po.warmup = 0;
     po.pipeline = mode;
+    // float32: bf16 GEMMs (auto on AVX512-BF16 and AMX) round differently
+    // with one thread per stage than with every core on one.
+    po.precision = "fp32";
     const auto perceiver = MakePerceiver(po);  // loads: its blank-input check passes
     TraceVideoOptions o;
     o.pipeline = PipelineFor(po);
@@ -425,6 +428,9 @@ TEST(TraceVideo, SplitPipelineWritesWhatSerialWrites) {
     po.pose_path = pose;
     po.warmup = 0;
     po.pipeline = mode;
+    // float32: bf16 GEMMs (auto on AVX512-BF16 and AMX) round differently
+    // with one thread per stage than with every core on one.
+    po.precision = "fp32";
     const auto perceiver = MakePerceiver(po);
     TraceVideoOptions o;
     o.max_frames = 9;

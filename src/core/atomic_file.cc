@@ -109,15 +109,41 @@ void WriteFileAtomic(const std::string& path, std::string_view data) {
   }
 }
 
-std::string ReadFile(const std::string& path) {
+namespace {
+
+// The whole file into `out` (a std::string or std::vector<char>): sized once
+// from the file's length where it has one, so a large file (a model's
+// weights) is read in one pass with no copies; streams of unknown length
+// (pipes, /proc) are read in chunks.
+template <typename Buffer>
+Buffer ReadWhole(const std::string& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw Error(path + ": is a folder, not a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open for reading");
-  std::ostringstream ss;
-  ss << in.rdbuf();
+  Buffer out;
+  const auto size = fs::is_regular_file(path, ec) ? fs::file_size(path, ec) : 0;
+  if (!ec && size > 0) {
+    out.resize(size);
+    in.read(out.data(), static_cast<std::streamsize>(size));
+    out.resize(static_cast<size_t>(in.gcount()));
+    if (in.bad()) throw Error(path + ": read failed");
+    in.clear();
+  }
+  char chunk[65536];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+    out.insert(out.end(), chunk, chunk + in.gcount());
+  }
   if (in.bad()) throw Error(path + ": read failed");
-  return ss.str();
+  return out;
+}
+
+}  // namespace
+
+std::string ReadFile(const std::string& path) { return ReadWhole<std::string>(path); }
+
+std::vector<char> ReadFileBytes(const std::string& path) {
+  return ReadWhole<std::vector<char>>(path);
 }
 
 int RemoveStaleTemps(const std::string& dir) {

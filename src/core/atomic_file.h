@@ -26,6 +26,8 @@ void WriteFileAtomic(const std::string& path, std::string_view data);
 
 // Reads a whole file; throws doac::Error naming the path when it can't.
 std::string ReadFile(const std::string& path);
+// The same as bytes (for readers that take a std::vector<char>).
+std::vector<char> ReadFileBytes(const std::string& path);
 
 // Creates `dir` and its parents; throws doac::Error when it can't.
 void MakeDirs(const std::string& dir);

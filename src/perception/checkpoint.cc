@@ -286,10 +286,9 @@ std::string ReadHead(TensorSource& src, int64_t d, const std::string& path, VitW
 }  // namespace
 
 VitCheckpoint LoadVitCheckpoint(const std::string& path) {
-  const std::string data = ReadFile(path);
   c10::IValue root;
   try {
-    root = torch::pickle_load(std::vector<char>(data.begin(), data.end()));
+    root = torch::pickle_load(ReadFileBytes(path));
   } catch (const c10::Error& e) {
     throw Error(path + ": not a torch.save checkpoint of tensors and plain values (" +
                 FirstLine(e.what_without_backtrace()) + ")");

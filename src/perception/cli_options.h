@@ -6,7 +6,6 @@
 #ifndef DOAC_PERCEPTION_CLI_OPTIONS_H_
 #define DOAC_PERCEPTION_CLI_OPTIONS_H_
 
-#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdlib>
@@ -75,22 +74,6 @@ inline void AddPerceptionFlags(CLI::App* sub, PerceptionOptions* o, bool require
   sub->add_flag("--pose-bf16", o->pose_bf16,
                 "the same as --precision bf16: GEMMs in bfloat16 (the pose ViT from DINOv2 .pth "
                 "checkpoints only; fast on CPUs with AVX512-BF16 or AMX; see docs/pose-models.md)");
-}
-
-// How long an idle OpenMP thread spins before it sleeps. libgomp reads
-// GOMP_SPINCOUNT (and OMP_WAIT_POLICY) once, when the library loads, so
-// setting it in main() is too late: ReexecWithOmpSpinLimit, called first
-// thing in main() by the commands that run models, sets GOMP_SPINCOUNT to
-// kOmpSpinCount and re-executes the program once when neither variable is
-// set (a user's own setting always wins). Measured (docs/models.md): on a
-// quiet 2-core machine as fast as libgomp's default spin (300000), and 2-3x
-// faster when another process wants the cores, where the default's spinning
-// threads wait on each other for whole time slices.
-constexpr const char* kOmpSpinCount = "10000";
-inline void ReexecWithOmpSpinLimit(char** argv) {
-  if (std::getenv("OMP_WAIT_POLICY") != nullptr || std::getenv("GOMP_SPINCOUNT") != nullptr) return;
-  setenv("GOMP_SPINCOUNT", kOmpSpinCount, 1);
-  execv("/proc/self/exe", argv);  // returns only on failure: carry on as we are
 }
 
 }  // namespace doac

@@ -65,7 +65,13 @@ bool NativeBf16FromEnv() {
 std::unique_ptr<PoseBackend> LoadNativePoseBackend(
     const std::string& pth_path, const RuntimeOptions& rt,
     const std::vector<std::string>& class_names_override) {
-  VitCheckpoint ck = LoadVitCheckpoint(pth_path);
+  return NativePoseBackendFromCheckpoint(LoadVitCheckpoint(pth_path), pth_path, rt,
+                                         class_names_override);
+}
+
+std::unique_ptr<PoseBackend> NativePoseBackendFromCheckpoint(
+    const VitCheckpoint& ck, const std::string& pth_path, const RuntimeOptions& rt,
+    const std::vector<std::string>& class_names_override) {
   if (ck.weights.head.empty()) {
     throw Error(pth_path +
                 ": no classifier head (numbered LayerNorm/Linear layers such as "

@@ -6,14 +6,19 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
+#include <future>
+#include <memory>
 #include <new>
 #include <numeric>
 #include <opencv2/core.hpp>
 
 #include "core/error.h"
 #include "core/sanitize.h"
+#include "perception/checkpoint.h"
 #include "perception/cpu_features.h"
 #include "perception/native_pose.h"
+#include "perception/pose_backend.h"
 #include "perception/pose_classifier.h"
 #include "perception/precision_check.h"
 #include "perception/runtime.h"
@@ -24,6 +29,37 @@ namespace {
 
 double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+using RuntimeFor = std::function<RuntimeOptions(Precision, bool pose, bool warm)>;
+
+// The pose backend at `req` (`pick` under auto, checked against float32 by
+// SelectPoseBackend, which fills *report). A native checkpoint is read once
+// for both precisions the check needs.
+std::unique_ptr<PoseBackend> LoadPose(const std::string& path, Precision req, Precision pick,
+                                      bool native, const RuntimeFor& rt_for,
+                                      PrecisionReport* report) {
+  if (req != Precision::kAuto) {
+    report->pose = PrecisionName(pick);
+    return LoadPoseBackend(path, rt_for(pick, true, true));
+  }
+  std::shared_ptr<const VitCheckpoint> ck;
+  if (native && pick != Precision::kFp32) {
+    ck = std::make_shared<const VitCheckpoint>(LoadVitCheckpoint(path));
+  }
+  // Loaded cold; only the one kept is warmed up.
+  std::unique_ptr<PoseBackend> backend = SelectPoseBackend(
+      pick,
+      [&](Precision p) {
+        const RuntimeOptions r = rt_for(p, true, false);
+        return ck ? NativePoseBackendFromCheckpoint(*ck, path, r, {}) : LoadPoseBackend(path, r);
+      },
+      path, report);
+  const RuntimeOptions warm = rt_for(pick, true, true);
+  const int s = backend->info().input_size;
+  const torch::Tensor probe = torch::zeros({1, 3, s, s}, torch::Device(ParseDevice(warm.device)));
+  for (int i = 0; i < warm.warmup; ++i) backend->Logits(probe);
+  return backend;
 }
 
 class TorchPerceiver : public Perceiver {
@@ -58,8 +94,8 @@ class TorchPerceiver : public Perceiver {
     report_.requested = PrecisionName(req);
     report_.cpu = cpu.Summary();
     Precision pose_p = req, det_p = req == Precision::kBf16 ? Precision::kBf16 : Precision::kFp32;
+    bool native_pose = false;
     if (req == Precision::kAuto) {
-      bool native_pose = false;
       try {
         native_pose = !o.pose_path.empty() && !IsTorchScriptFile(o.pose_path);
       } catch (const Error&) {
@@ -71,7 +107,7 @@ class TorchPerceiver : public Perceiver {
       report_.auto_pose = PrecisionName(pose_p);
       report_.auto_detector = PrecisionName(det_p);
     }
-    auto rt_for = [&](Precision p, bool pose, bool warm) {
+    const RuntimeFor rt_for = [rt](Precision p, bool pose, bool warm) {
       RuntimeOptions r = rt;
       r.pose_bf16 = pose && p == Precision::kBf16;
       r.pose_int8 = pose && p == Precision::kInt8;
@@ -79,6 +115,17 @@ class TorchPerceiver : public Perceiver {
       if (!warm) r.warmup = 0;
       return r;
     };
+    // The pose model loads (and is checked) on a thread of its own while the
+    // detector loads here: loading is mostly single-threaded reading and
+    // copying, so on two cores the two overlap.
+    PrecisionReport pose_report = report_;
+    std::future<std::unique_ptr<PoseBackend>> pose_loading;
+    if (!o.pose_path.empty()) {
+      pose_loading = std::async(std::launch::async, [&, pose_p, native_pose]() {
+        SetThreadIntraOpThreads(rt.threads);
+        return LoadPose(o.pose_path, req, pose_p, native_pose, rt_for, &pose_report);
+      });
+    }
     if (req == Precision::kAuto) {
       detector_ = SelectDetector(
           det_p,
@@ -88,21 +135,15 @@ class TorchPerceiver : public Perceiver {
       detector_ = std::make_unique<YoloDetector>(d, rt_for(det_p, false, true));
       report_.detector = PrecisionName(det_p);
     }
-    if (!o.pose_path.empty()) {
-      std::unique_ptr<PoseBackend> backend;
-      if (req == Precision::kAuto) {
-        // Loaded cold; only the one kept is warmed up.
-        backend = SelectPoseBackend(
-            pose_p,
-            [&](Precision p) { return LoadPoseBackend(o.pose_path, rt_for(p, true, false)); },
-            o.pose_path, &report_);
-        const int s = backend->info().input_size;
-        const torch::Tensor probe =
-            torch::zeros({1, 3, s, s}, torch::Device(ParseDevice(rt.device)));
-        for (int i = 0; i < rt.warmup; ++i) backend->Logits(probe);
-      } else {
-        backend = LoadPoseBackend(o.pose_path, rt_for(pose_p, true, true));
-        report_.pose = PrecisionName(pose_p);
+    if (pose_loading.valid()) {
+      std::unique_ptr<PoseBackend> backend = pose_loading.get();
+      report_.pose = pose_report.pose;
+      report_.checked = report_.checked || pose_report.checked;
+      report_.pose_crops = pose_report.pose_crops;
+      report_.pose_agreement = pose_report.pose_agreement;
+      report_.check_ms += pose_report.check_ms;
+      if (!pose_report.fallback.empty()) {
+        report_.fallback += (report_.fallback.empty() ? "" : "; ") + pose_report.fallback;
       }
       pose_ = std::make_unique<PoseClassifier>(std::move(backend), o.pose_path, rt);
     }
@@ -195,6 +236,11 @@ std::unique_ptr<Perceiver> MakePerceiver(const PerceptionOptions& opts) {
   } catch (const std::bad_alloc&) {
     throw Error(what + ": out of memory setting up the models (is the input size too large?)");
   }
+}
+
+std::future<std::unique_ptr<Perceiver>> StartLoadingPerceiver(const PerceptionOptions& opts) {
+  ApplyThreads(opts.threads);
+  return std::async(std::launch::async, [&opts] { return MakePerceiver(opts); });
 }
 
 Precision RequestedPrecision(const PerceptionOptions& o) {

@@ -5,6 +5,7 @@
 #define DOAC_PERCEPTION_PERCEIVER_H_
 
 #include <chrono>
+#include <future>
 #include <memory>
 #include <string>
 #include <vector>
@@ -117,6 +118,13 @@ class Perceiver {
 // Loads the models once (frozen, optimised, warmed up). Throws doac::Error
 // with one line naming the bad file.
 std::unique_ptr<Perceiver> MakePerceiver(const PerceptionOptions& opts);
+
+// MakePerceiver on a thread of its own, so that the caller can open its
+// video meanwhile (both are mostly one core's work). The intra-op threads
+// are set on the calling thread first, as MakePerceiver would. get() gives
+// the perceiver or rethrows MakePerceiver's doac::Error; `opts` must outlive
+// the future.
+std::future<std::unique_ptr<Perceiver>> StartLoadingPerceiver(const PerceptionOptions& opts);
 
 // The precision PerceptionOptions ask for: --precision, or its older
 // spellings (--pose-int8, --pose-bf16, DOAC_NATIVE_BF16=1 under auto).

@@ -63,6 +63,14 @@ std::unique_ptr<PoseBackend> LoadNativePoseBackend(
     const std::string& pth_path, const RuntimeOptions& rt,
     const std::vector<std::string>& class_names_override);
 
+// The same from a checkpoint already read (LoadVitCheckpoint): `--precision
+// auto` builds its candidate and its float32 reference from one read of the
+// file. pth_path names the file in messages and locates the sidecar.
+struct VitCheckpoint;
+std::unique_ptr<PoseBackend> NativePoseBackendFromCheckpoint(
+    const VitCheckpoint& ck, const std::string& pth_path, const RuntimeOptions& rt,
+    const std::vector<std::string>& class_names_override);
+
 // TorchScript archives (a zip holding <name>/constants.pkl or
 // <name>/code/) go to LoadTorchScriptPoseBackend; any other existing file
 // (a .pth/.pt checkpoint from torch.save) goes to LoadNativePoseBackend.
