@@ -12,6 +12,14 @@ add_compile_options(-Wall -Wextra)
 
 option(DOAC_BUILD_TESTS "Build unit tests" ON)
 option(DOAC_BUILD_BENCH "Build Google Benchmark targets" ON)
+# Unity (jumbo) builds: each library and the doac binary compile their .cc
+# files DOAC_UNITY_BATCH at a time in one translation unit, so the heavy
+# headers (libtorch, OpenCV, nlohmann/json, CLI11) are parsed once per batch
+# instead of once per file (README, "Performance": the first build's time).
+# Tests stay one translation unit per file. File-local names must not
+# collide within a folder (apps/doac/command.h).
+option(DOAC_UNITY_BUILD "Compile libraries and the doac binary as unity sources" ON)
+set(DOAC_UNITY_BATCH 8 CACHE STRING "source files per unity translation unit")
 
 # libtorch: Debian's libtorch-dev by default. For a CUDA build point
 # CMAKE_PREFIX_PATH at another libtorch, e.g. the one inside a pip PyTorch:
@@ -73,6 +81,9 @@ function(doac_library name dir)
     file(WRITE ${_srcs} "// empty\n")
   endif()
   add_library(${name} STATIC ${_srcs})
+  if(DOAC_UNITY_BUILD)
+    set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${DOAC_UNITY_BATCH})
+  endif()
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PUBLIC ${ARGN})
   if(DOAC_BUILD_TESTS AND _tests)
@@ -167,6 +178,9 @@ endforeach()
 # The one CLI: every apps/doac/*.cc registers its own subcommand.
 file(GLOB DOAC_APP_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/doac/*.cc)
 add_executable(doac ${DOAC_APP_SRCS})
+if(DOAC_UNITY_BUILD)
+  set_target_properties(doac PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${DOAC_UNITY_BATCH})
+endif()
 target_link_libraries(doac PRIVATE doac_eval doac_run doac_simlink doac_train doac_vehicle doac_perception
                       doac_media doac_sim doac_mission doac_mavlink doac_core
                       CLI11::CLI11 ${TORCH_LIBRARIES})

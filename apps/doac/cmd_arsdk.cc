@@ -14,7 +14,7 @@
 #include "core/error.h"
 
 namespace doac::app {
-namespace {
+namespace cmd_arsdk {
 namespace as = arsdk;
 
 bool AckedBuffer(uint8_t b) {
@@ -114,6 +114,6 @@ void Setup(CLI::App& app) {
   });
 }
 
-}  // namespace
-DOAC_COMMAND(arsdk_selftest, Setup);
+}  // namespace cmd_arsdk
+DOAC_COMMAND(arsdk_selftest, cmd_arsdk::Setup);
 }  // namespace doac::app

@@ -22,7 +22,7 @@
 #include "perception/cli_options.h"
 
 namespace doac::app {
-namespace {
+namespace cmd_batch {
 
 namespace fs = std::filesystem;
 
@@ -196,8 +196,8 @@ void Setup(CLI::App& app) {
   sub->callback([sub, a] { RunBatchCommand(*sub, *a); });
 }
 
-}  // namespace
+}  // namespace cmd_batch
 
-DOAC_COMMAND(batch, Setup);
+DOAC_COMMAND(batch, cmd_batch::Setup);
 
 }  // namespace doac::app

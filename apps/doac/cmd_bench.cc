@@ -19,7 +19,7 @@
 #include "perception/perceiver.h"
 
 namespace doac::app {
-namespace {
+namespace cmd_bench {
 
 struct BenchArgs {
   PerceptionOptions perception;
@@ -143,8 +143,8 @@ void Setup(CLI::App& app) {
   sub->callback([args] { RunBench(*args); });
 }
 
-}  // namespace
+}  // namespace cmd_bench
 
-DOAC_COMMAND(bench, Setup);
+DOAC_COMMAND(bench, cmd_bench::Setup);
 
 }  // namespace doac::app

@@ -14,7 +14,7 @@
 #include "core/error.h"
 
 namespace doac::app {
-namespace {
+namespace cmd_config {
 
 struct Args {
   bool dump_defaults = false;
@@ -49,8 +49,8 @@ void Setup(CLI::App& app) {
   sub->callback([a] { Run(*a); });
 }
 
-}  // namespace
+}  // namespace cmd_config
 
-DOAC_COMMAND(config, Setup);
+DOAC_COMMAND(config, cmd_config::Setup);
 
 }  // namespace doac::app

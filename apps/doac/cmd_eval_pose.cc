@@ -11,7 +11,7 @@
 #include "train/train_pose.h"
 
 namespace doac::app {
-namespace {
+namespace cmd_eval_pose {
 
 void Setup(CLI::App& app) {
   auto* sub = app.add_subcommand(
@@ -51,8 +51,8 @@ void Setup(CLI::App& app) {
   });
 }
 
-}  // namespace
+}  // namespace cmd_eval_pose
 
-DOAC_COMMAND(eval_pose, Setup);
+DOAC_COMMAND(eval_pose, cmd_eval_pose::Setup);
 
 }  // namespace doac::app

@@ -13,7 +13,7 @@
 #include "export/export.h"
 
 namespace doac::app {
-namespace {
+namespace cmd_export {
 
 struct Args {
   std::vector<std::string> runs;
@@ -63,8 +63,8 @@ void Setup(CLI::App& app) {
   });
 }
 
-}  // namespace
+}  // namespace cmd_export
 
-DOAC_COMMAND(export, Setup);
+DOAC_COMMAND(export, cmd_export::Setup);
 
 }  // namespace doac::app

@@ -29,7 +29,7 @@
 #include "wildbridge/guardian.h"
 
 namespace doac::app {
-namespace {
+namespace cmd_fly {
 
 std::atomic<bool> g_stop{false};
 std::atomic<bool> g_abort{false};
@@ -165,6 +165,6 @@ void Setup(CLI::App& app) {
   });
 }
 
-}  // namespace
-DOAC_COMMAND(fly, Setup);
+}  // namespace cmd_fly
+DOAC_COMMAND(fly, cmd_fly::Setup);
 }  // namespace doac::app

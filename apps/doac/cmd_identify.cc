@@ -12,7 +12,7 @@
 #include "identify/identify.h"
 
 namespace doac::app {
-namespace {
+namespace cmd_identify {
 
 struct Args {
   std::vector<std::string> queries;
@@ -76,8 +76,8 @@ void Setup(CLI::App& app) {
   });
 }
 
-}  // namespace
+}  // namespace cmd_identify
 
-DOAC_COMMAND(identify, Setup);
+DOAC_COMMAND(identify, cmd_identify::Setup);
 
 }  // namespace doac::app

@@ -13,7 +13,7 @@
 #include "perception/fixture_models.h"
 
 namespace doac::app {
-namespace {
+namespace cmd_make_models {
 
 struct MakeModelsArgs {
   std::string out;
@@ -87,8 +87,8 @@ void Setup(CLI::App& app) {
   sub->callback([args] { RunMakeModels(*args); });
 }
 
-}  // namespace
+}  // namespace cmd_make_models
 
-DOAC_COMMAND(make_models, Setup);
+DOAC_COMMAND(make_models, cmd_make_models::Setup);
 
 }  // namespace doac::app

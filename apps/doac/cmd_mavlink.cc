@@ -12,7 +12,7 @@
 #include "mavlink/wire.h"
 
 namespace doac::app {
-namespace {
+namespace cmd_mavlink {
 
 void Encode(const std::string& bin_path, const std::string& json_path, bool v1) {
   std::string bytes, lines;
@@ -84,6 +84,6 @@ void Setup(CLI::App& app) {
   });
 }
 
-}  // namespace
-DOAC_COMMAND(mavlink_selftest, Setup);
+}  // namespace cmd_mavlink
+DOAC_COMMAND(mavlink_selftest, cmd_mavlink::Setup);
 }  // namespace doac::app

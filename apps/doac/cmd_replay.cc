@@ -13,7 +13,7 @@
 #include "perception/cli_options.h"
 
 namespace doac::app {
-namespace {
+namespace cmd_replay {
 
 struct ReplayArgs {
   std::vector<std::string> sources;
@@ -62,8 +62,8 @@ void Setup(CLI::App& app) {
   sub->callback([a] { Run(*a); });
 }
 
-}  // namespace
+}  // namespace cmd_replay
 
-DOAC_COMMAND(replay, Setup);
+DOAC_COMMAND(replay, cmd_replay::Setup);
 
 }  // namespace doac::app

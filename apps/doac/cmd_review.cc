@@ -9,7 +9,7 @@
 #include "ui/review.h"
 
 namespace doac::app {
-namespace {
+namespace cmd_review {
 
 void Setup(CLI::App& app) {
   auto* sub = app.add_subcommand(
@@ -25,8 +25,8 @@ void Setup(CLI::App& app) {
   });
 }
 
-}  // namespace
+}  // namespace cmd_review
 
-DOAC_COMMAND(review, Setup);
+DOAC_COMMAND(review, cmd_review::Setup);
 
 }  // namespace doac::app

@@ -31,7 +31,7 @@
 #include "ui/mission_view.h"
 
 namespace doac::app {
-namespace {
+namespace cmd_sim {
 
 const std::vector<std::string> kPolicies = {"hover", "track", "paper", "orbit"};
 
@@ -348,8 +348,8 @@ void Setup(CLI::App& app) {
   sub->callback([a] { Run(*a); });
 }
 
-}  // namespace
+}  // namespace cmd_sim
 
-DOAC_COMMAND(sim, Setup);
+DOAC_COMMAND(sim, cmd_sim::Setup);
 
 }  // namespace doac::app

@@ -30,7 +30,7 @@
 #include "wildbridge/net.h"
 
 namespace doac::app {
-namespace {
+namespace cmd_sim_vehicle {
 
 std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop = true; }
@@ -229,6 +229,6 @@ void Setup(CLI::App& app) {
   });
 }
 
-}  // namespace
-DOAC_COMMAND(sim_vehicle, Setup);
+}  // namespace cmd_sim_vehicle
+DOAC_COMMAND(sim_vehicle, cmd_sim_vehicle::Setup);
 }  // namespace doac::app

@@ -13,7 +13,7 @@
 #include "eval/summary.h"
 
 namespace doac::app {
-namespace {
+namespace cmd_summarize {
 
 void Setup(CLI::App& app) {
   auto* sub = app.add_subcommand(
@@ -33,8 +33,8 @@ void Setup(CLI::App& app) {
   });
 }
 
-}  // namespace
+}  // namespace cmd_summarize
 
-DOAC_COMMAND(summarize, Setup);
+DOAC_COMMAND(summarize, cmd_summarize::Setup);
 
 }  // namespace doac::app

@@ -21,7 +21,7 @@
 #include "perception/pipeline.h"
 
 namespace doac::app {
-namespace {
+namespace cmd_trace {
 
 struct TraceArgs {
   std::string source;
@@ -115,8 +115,8 @@ void Setup(CLI::App& app) {
   sub->callback([args] { RunTrace(*args); });
 }
 
-}  // namespace
+}  // namespace cmd_trace
 
-DOAC_COMMAND(trace, Setup);
+DOAC_COMMAND(trace, cmd_trace::Setup);
 
 }  // namespace doac::app

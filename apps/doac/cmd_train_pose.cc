@@ -9,7 +9,7 @@
 #include "train/train_pose.h"
 
 namespace doac::app {
-namespace {
+namespace cmd_train_pose {
 
 void Setup(CLI::App& app) {
   auto* sub = app.add_subcommand(
@@ -69,8 +69,8 @@ void Setup(CLI::App& app) {
   });
 }
 
-}  // namespace
+}  // namespace cmd_train_pose
 
-DOAC_COMMAND(train_pose, Setup);
+DOAC_COMMAND(train_pose, cmd_train_pose::Setup);
 
 }  // namespace doac::app

@@ -13,7 +13,7 @@
 #include "wildbridge/guardian.h"
 
 namespace doac::app {
-namespace {
+namespace cmd_wildbridge_guardian {
 
 struct Args {
   std::string host;
@@ -59,6 +59,6 @@ void Setup(CLI::App& app) {
   sub->callback([a] { Run(*a); });
 }
 
-}  // namespace
-DOAC_COMMAND(wildbridge_guardian, Setup);
+}  // namespace cmd_wildbridge_guardian
+DOAC_COMMAND(wildbridge_guardian, cmd_wildbridge_guardian::Setup);
 }  // namespace doac::app

@@ -8,6 +8,10 @@
 //     sub->callback([=] { ... });   // throw doac::Error on bad input
 //   }
 //   DOAC_COMMAND(sim, Setup);
+//
+// Each cmd_<name>.cc keeps its helpers in namespace doac::app::cmd_<name>,
+// not an anonymous one: the unity build (DOAC_UNITY_BUILD) compiles several
+// commands in one translation unit, where file-local names would collide.
 #ifndef DOAC_APPS_DOAC_COMMAND_H_
 #define DOAC_APPS_DOAC_COMMAND_H_
 

@@ -12,6 +12,7 @@
 #define DOAC_CORE_CLOCK_H_
 
 #include <atomic>
+#include <chrono>
 #include <string>
 
 namespace doac {
@@ -56,6 +57,12 @@ class ManualClock : public Clock {
 
 // The wall-clock UTC time as ISO-8601 ("2026-12-16T15:04:05Z"), for records.
 std::string UtcNowIso();
+
+// Milliseconds of std::chrono::steady_clock since `t0`: how long a stage
+// took, for benchmarks and logs (never for flight timing: that is Clock's).
+inline double MsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
 
 }  // namespace doac
 

@@ -83,4 +83,10 @@ std::string Fixed(double v, int digits) {
   return out;
 }
 
+std::string FormatNumber(const char* fmt, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  return buf;
+}
+
 }  // namespace doac

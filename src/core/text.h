@@ -30,6 +30,10 @@ size_t InvalidUtf8At(std::string_view s);
 // Fixed(2.5, 2) -> "2.50", Fixed(1e300, 1) -> all 302 characters.
 std::string Fixed(double v, int digits);
 
+// One number through a printf format for a double ("%.1f", "%+.2f %%"), cut
+// at 63 characters: for report tables.
+std::string FormatNumber(const char* fmt, double v);
+
 }  // namespace doac
 
 #endif  // DOAC_CORE_TEXT_H_

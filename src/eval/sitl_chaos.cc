@@ -15,6 +15,7 @@
 #include "core/atomic_file.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/text.h"
 #include "eval/arsdk_mission.h"
 #include "eval/sitl.h"
 #include "run/mission_loop.h"
@@ -193,12 +194,6 @@ void CheckRecords(const std::string& dir, const CaptureLog& caps, const MissionR
   }
 }
 
-std::string Fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
-
 }  // namespace
 
 long ReadRssKib() {
@@ -312,13 +307,13 @@ ChaosFlightResult RunSitlChaosFlight(const Json& config, const std::string& poli
                        {"error", r.mission.error},
                        {"captures", static_cast<int>(caps.entries.size())},
                        {"frames", r.mission.frames}});
-    log("chaos: sortie " + std::to_string(sortie) + " flew " + Fmt("%.0f", flown) + " s (" +
-        r.mission.end_reason + "), flight " + Fmt("%.0f", flight_t) + " / " +
-        Fmt("%.0f", o.flight_s) + " s, " + std::to_string(chaos.injections().size()) +
+    log("chaos: sortie " + std::to_string(sortie) + " flew " + FormatNumber("%.0f", flown) +
+        " s (" + r.mission.end_reason + "), flight " + FormatNumber("%.0f", flight_t) + " / " +
+        FormatNumber("%.0f", o.flight_s) + " s, " + std::to_string(chaos.injections().size()) +
         " faults so far, VmRSS " + std::to_string(ReadRssKib()) + " KiB");
     if (flown < 1.0)
-      throw Error("chaos flight: sortie " + std::to_string(sortie) + " flew " + Fmt("%.2f", flown) +
-                  " s (" + r.mission.end_reason + ")");
+      throw Error("chaos flight: sortie " + std::to_string(sortie) + " flew " +
+                  FormatNumber("%.2f", flown) + " s (" + r.mission.end_reason + ")");
   }
   rss.push_back({std::round(flight_t), ReadRssKib()});
 
@@ -393,9 +388,9 @@ std::string ChaosTable(const Json& s) {
     const double max_ms = f["max_ms"].get<double>();
     out << "| " << name << " | " << f["injected"].get<int>() << " | " << f["exercised"].get<int>()
         << " | " << f["within_bound"].get<int>() << " / " << f["exercised"].get<int>() << " | "
-        << (max_ms < 0 ? std::string("-") : Fmt("%.0f ms", max_ms)) << " | "
-        << Fmt("%.0f ms", f["bound_ms"].get<double>()) << " | " << f["action"].get<std::string>()
-        << " (" << causes << ") |\n";
+        << (max_ms < 0 ? std::string("-") : FormatNumber("%.0f ms", max_ms)) << " | "
+        << FormatNumber("%.0f ms", f["bound_ms"].get<double>()) << " | "
+        << f["action"].get<std::string>() << " (" << causes << ") |\n";
   }
   const Json& re = s["reengage"];
   const bool arsdk = s.value("link", "mavlink") == "arsdk";
@@ -404,13 +399,13 @@ std::string ChaosTable(const Json& s) {
       << re["requested"].get<int>()
       << (arsdk ? " with the piloting source back (SkyController -> doac)"
                 : " back in OFFBOARD / GUIDED")
-      << ", max " << Fmt("%.0f ms", re["max_ms"].get<double>()) << " (flight clock)\n";
+      << ", max " << FormatNumber("%.0f ms", re["max_ms"].get<double>()) << " (flight clock)\n";
   const Json& m = s["rss"];
   out << "VmRSS (medians): " << m["baseline_median_kib"].get<long>() << " KiB at "
-      << Fmt("%.0f", m["baseline_s"].get<double>()) << "-"
-      << Fmt("%.0f", m["baseline_s"].get<double>() + 120) << " s, "
+      << FormatNumber("%.0f", m["baseline_s"].get<double>()) << "-"
+      << FormatNumber("%.0f", m["baseline_s"].get<double>() + 120) << " s, "
       << m["end_median_kib"].get<long>() << " KiB over the last 5 samples ("
-      << Fmt("%+.2f %%", m["growth_pct"].get<double>())
+      << FormatNumber("%+.2f %%", m["growth_pct"].get<double>())
       << (m["checked"].get<bool>() ? "" : ", not checked: flight too short")
       << "), max after baseline " << m["max_after_baseline_kib"].get<long>() << " KiB\n";
   const Json& r = s["records"];
@@ -422,8 +417,8 @@ std::string ChaosTable(const Json& s) {
       << r["events_expected"].get<int64_t>() << " rows, " << r["events_bad_rows"].get<int64_t>()
       << " bad\n";
   out << "sorties: " << s["sorties"].size() << ", flight "
-      << Fmt("%.0f", s["flight_s"].get<double>()) << " s in "
-      << Fmt("%.0f", s["wall_s"].get<double>())
+      << FormatNumber("%.0f", s["flight_s"].get<double>()) << " s in "
+      << FormatNumber("%.0f", s["wall_s"].get<double>())
       << " s wall; unprompted actions: " << s["unprompted_actions"].size()
       << "; all within bounds: " << (s["all_within_bounds"].get<bool>() ? "yes" : "NO")
       << "; ok: " << (s["ok"].get<bool>() ? "yes" : "NO") << "\n";

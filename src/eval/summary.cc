@@ -13,6 +13,7 @@
 #include "core/closest_name.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/text.h"
 
 namespace doac {
 namespace {
@@ -29,12 +30,6 @@ std::string Quote(const std::string& s) {
     q += c;
   }
   return q + "\"";
-}
-
-std::string Fmt(const char* fmt, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
 }
 
 int64_t ParseCount(const std::string& s, const std::string& where) {
@@ -104,8 +99,9 @@ std::string SummaryCsv(const std::vector<SummaryRow>& rows) {
   std::string s = std::string(kHeader) + "\n";
   for (const SummaryRow& r : rows) {
     s += Quote(r.video) + "," + std::to_string(r.frame) + "," + Quote(r.capture_type) + "," +
-         Fmt("%.1f", r.bbox_w) + "," + Fmt("%.1f", r.bbox_h) + "," + Fmt("%.4f", r.det_conf) + "," +
-         CountText(r.frames_decoded) + "," + CountText(r.frames_expected) + "\n";
+         FormatNumber("%.1f", r.bbox_w) + "," + FormatNumber("%.1f", r.bbox_h) + "," +
+         FormatNumber("%.4f", r.det_conf) + "," + CountText(r.frames_decoded) + "," +
+         CountText(r.frames_expected) + "\n";
   }
   return s;
 }
@@ -343,13 +339,15 @@ std::string FormatSummary(const std::vector<SummaryRow>& rows) {
     out +=
         std::string(what) + ": success " + (ns ? a : "-") + " vs timeout " + (nt ? b : "-") + "\n";
   };
-  pair("mean capture frame", s.success, s.timeout, Fmt("%.1f", s.mean_frame_success),
-       Fmt("%.1f", s.mean_frame_timeout));
-  pair("mean box", s.success, s.timeout,
-       Fmt("%.1f", s.mean_w_success) + "x" + Fmt("%.1f", s.mean_h_success) + " px",
-       Fmt("%.1f", s.mean_w_timeout) + "x" + Fmt("%.1f", s.mean_h_timeout) + " px");
-  pair("mean detector confidence", s.success, s.timeout, Fmt("%.2f", s.mean_conf_success),
-       Fmt("%.2f", s.mean_conf_timeout));
+  pair("mean capture frame", s.success, s.timeout, FormatNumber("%.1f", s.mean_frame_success),
+       FormatNumber("%.1f", s.mean_frame_timeout));
+  pair(
+      "mean box", s.success, s.timeout,
+      FormatNumber("%.1f", s.mean_w_success) + "x" + FormatNumber("%.1f", s.mean_h_success) + " px",
+      FormatNumber("%.1f", s.mean_w_timeout) + "x" + FormatNumber("%.1f", s.mean_h_timeout) +
+          " px");
+  pair("mean detector confidence", s.success, s.timeout, FormatNumber("%.2f", s.mean_conf_success),
+       FormatNumber("%.2f", s.mean_conf_timeout));
   for (const auto& r : rows) {
     if (!IsDamaged(r)) continue;
     std::snprintf(buf, sizeof buf,

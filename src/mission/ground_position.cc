@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/angles.h"
 #include "core/error.h"
 #include "mission/range_estimate.h"
 
@@ -9,7 +10,6 @@ namespace doac {
 namespace {
 
 constexpr double kEarthRadiusM = 6378137.0;  // WGS-84 equatorial, as the simulator uses
-constexpr double kDeg = M_PI / 180.0;
 
 }  // namespace
 

@@ -3,13 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/angles.h"
 #include "core/error.h"
 
 namespace doac {
 namespace {
-
-constexpr double kDeg = M_PI / 180.0;
-double Wrap(double a) { return std::remainder(a, 2 * M_PI); }
 
 // The relative azimuth (heading minus line of sight) at which `flank` faces
 // the camera: front is pi (facing it), left is pi + pi/2, ...
@@ -131,7 +129,7 @@ HerdPlan HerdPlanner::Viewpoint(const RosterEntry& r, Pose flank, double offset_
   p.animal_n = r.north_m;
   p.animal_e = r.east_m;
   // Line of sight that shows `flank`: heading minus the flank's relative azimuth.
-  p.look_rad = Wrap(r.heading_rad - FlankRel(flank) + offset_rad);
+  p.look_rad = WrapAngle(r.heading_rad - FlankRel(flank) + offset_rad);
   const double dep = DepressionDeg() * kDeg;
   double range = cfg_.capture_range_m;
   if (focal_px_ > 0 && frame_h_ > 0 && r.height_m > 0) {
@@ -169,11 +167,11 @@ std::optional<HerdPlan> HerdPlanner::Score(HerdPlan p, const HerdRoster& roster,
     }
     const double dn = x.north_m - p.north_m, de = x.east_m - p.east_m;
     const double look = std::atan2(de, dn);
-    if (std::fabs(Wrap(look - p.look_rad)) > 0.5 * cfg_.fov_deg * kDeg) continue;
+    if (std::fabs(WrapAngle(look - p.look_rad)) > 0.5 * cfg_.fov_deg * kDeg) continue;
     const double slant = std::hypot(std::hypot(dn, de), p.alt_m);
     if (slant < 0.7 * cfg_.capture_range_m || slant > 1.1 * cfg_.capture_range_m) continue;
     for (Pose f : needed(x)) {
-      if (std::fabs(Wrap(x.heading_rad - look - FlankRel(f))) <= tol) {
+      if (std::fabs(WrapAngle(x.heading_rad - look - FlankRel(f))) <= tol) {
         p.gain += fresh(x, f);
         ++p.also_sees;
       }
@@ -299,7 +297,7 @@ std::optional<HerdPlan> HerdPlanner::SeenNow(const RosterEntry& r, Pose flank, d
                                              const HerdRoster& roster,
                                              const SpeciesOfEntry& species, const DronePose& drone,
                                              double t) const {
-  const double offset = Wrap(look_rad - Wrap(r.heading_rad - FlankRel(flank)));
+  const double offset = WrapAngle(look_rad - WrapAngle(r.heading_rad - FlankRel(flank)));
   HerdPlan p = Viewpoint(r, flank, offset);
   const double run = std::hypot(std::hypot(p.north_m - drone.north_m, p.east_m - drone.east_m),
                                 p.alt_m - drone.alt_m);
@@ -382,7 +380,7 @@ Command HerdPlanner::ToBody(const HerdPlan& plan, const HerdRoster& roster, cons
   const RosterEntry* a = roster.Find(plan.individual);
   const double look =
       a ? std::atan2(a->east_m - drone.east_m, a->north_m - drone.north_m) : plan.look_rad;
-  c.yaw_rate = static_cast<float>(1.2 * Wrap(look - drone.yaw_rad));
+  c.yaw_rate = static_cast<float>(1.2 * WrapAngle(look - drone.yaw_rad));
   return c;
 }
 

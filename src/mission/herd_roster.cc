@@ -3,18 +3,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/angles.h"
 #include "core/error.h"
 #include "core/geo.h"
 #include "mission/tracked_scene.h"
 
 namespace doac {
-namespace {
-
-constexpr double kDeg = M_PI / 180.0;
-
-double Wrap(double a) { return std::remainder(a, 2 * M_PI); }
-
-}  // namespace
+namespace {}  // namespace
 
 RosterConfig RosterConfigFromConfig(const Json& config) {
   const Json& s = GetSection(GetSection(config, "mission", ""), "roster", "mission");
@@ -190,14 +185,14 @@ void HerdRoster::Update(const TrackedScene& scene, double t) {
       const Pose p = pf->best();
       if (pf->probs()[static_cast<int>(p)] >= 0.5) {
         const double los = tel->yaw_rad + scene.Bearing(tr);
-        const double seen = Wrap(los + M_PI + static_cast<int>(p) * M_PI / 4);
+        const double seen = WrapAngle(los + M_PI + static_cast<int>(p) * M_PI / 4);
         // Circular running mean (heading_smoothing_s): one pose class is
         // 45 degrees wide and a noisy frame flips to its neighbour.
         const double a =
             r->has_heading && cfg_.heading_smoothing_s > 0
                 ? 1 - std::exp(-std::max(0.0, t - r->heading_t) / cfg_.heading_smoothing_s)
                 : 1.0;
-        r->heading_rad = Wrap(r->heading_rad + a * Wrap(seen - r->heading_rad));
+        r->heading_rad = WrapAngle(r->heading_rad + a * WrapAngle(seen - r->heading_rad));
         r->heading_t = t;
         r->has_heading = true;
       }

@@ -13,6 +13,7 @@
 #include <numeric>
 #include <opencv2/core.hpp>
 
+#include "core/clock.h"
 #include "core/error.h"
 #include "core/sanitize.h"
 #include "perception/checkpoint.h"
@@ -26,10 +27,6 @@
 
 namespace doac {
 namespace {
-
-double MsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 using RuntimeFor = std::function<RuntimeOptions(Precision, bool pose, bool warm)>;
 

@@ -6,16 +6,13 @@
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 
+#include "core/clock.h"
 #include "core/error.h"
 #include "perception/crop_preprocess.h"
 #include "perception/yolo_detector.h"
 
 namespace doac {
 namespace {
-
-double MsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // One animal: a striped elliptic body, a head toward `heading`, four legs.
 // `s` is the body length in pixels.

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <opencv2/core.hpp>
 
+#include "core/clock.h"
 #include "core/error.h"
 #include "perception/model_files.h"
 #include "perception/script_util.h"
@@ -13,10 +14,6 @@
 
 namespace doac {
 namespace {
-
-double MsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 std::string Lower(std::string s) {
   for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));

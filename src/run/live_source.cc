@@ -8,10 +8,12 @@
 #include "vehicle/vehicle.h"
 
 namespace doac {
-namespace {
+
+// Types of LiveSource's pipeline (not in an anonymous namespace: its
+// Mailboxes member holds them).
 
 // A frame as it enters the pipeline.
-struct Arrived {
+struct LiveArrival {
   VideoFrame frame;
   double arrival_s = 0;
   Telemetry telemetry;
@@ -21,15 +23,15 @@ struct Arrived {
 };
 
 // What perception made of one frame.
-struct Perceived {
-  Arrived in;
+struct LivePerception {
+  LiveArrival in;
   std::vector<Detection> dets;
   double perceived_s = 0;
 };
 
 // A one-element mailbox: Put replaces what was not taken yet.
 template <class T>
-class Latest {
+class LiveLatest {
  public:
   // Returns true when it replaced an untaken item (a drop).
   bool Put(T v) {
@@ -68,8 +70,6 @@ class Latest {
   bool has_ = false, closed_ = false;
 };
 
-}  // namespace
-
 // What travels with a frame through the pipeline (the image goes beside it).
 struct LiveSource::Meta {
   int64_t index = 0;
@@ -85,13 +85,13 @@ class LiveSource::Mailboxes {
   // on: pushed frames the detector has not finished, frames not yet out.
   std::mutex mu;
   std::condition_variable cv;
-  std::optional<Arrived> pending;
+  std::optional<LiveArrival> pending;
   int at_detector = 0, in_flight = 0;
   bool input_over = false;  // the video ended or the source stops
   int stages = 2;           // frames perception holds at most
 
   std::unique_ptr<PerceptionPipeline<Meta>> pipe;
-  Latest<Perceived> results;
+  LiveLatest<LivePerception> results;
   mutable std::mutex error_mu;
 
   void DetectorFree() {
@@ -131,7 +131,7 @@ void LiveSource::CaptureLoop() {
   double origin = 0;  // arrival minus timestamp of the first frame
   const double period = video_->fps() > 0 ? 1.0 / video_->fps() : 1.0 / 30;
   while (!quit_) {
-    Arrived a;
+    LiveArrival a;
     bool got = false;
     try {
       got = video_->Read(&a.frame);
@@ -175,7 +175,7 @@ void LiveSource::CaptureLoop() {
 
 void LiveSource::FeedLoop() {
   while (true) {
-    Arrived a;
+    LiveArrival a;
     {
       std::unique_lock<std::mutex> l(box_->mu);
       box_->cv.wait(l, [&] {
@@ -219,7 +219,7 @@ void LiveSource::CollectLoop() {
       perception_failed_ = true;
       break;
     }
-    Perceived p;
+    LivePerception p;
     p.in.frame.index = it.meta.index;
     p.in.frame.t = it.meta.t;
     p.in.frame.bgr = std::move(it.bgr);
@@ -267,7 +267,7 @@ bool LiveSource::Next(std::optional<Observation>* obs) {
   }
   if (perception_failed_) return false;
   const bool over = perception_done_;
-  Perceived p;
+  LivePerception p;
   if (!box_->results.TryTake(&p)) return !over;
   Observation o;
   o.frame.frame_idx = p.in.frame.index;

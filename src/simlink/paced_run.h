@@ -13,6 +13,11 @@
 
 namespace doac {
 
+// A simulated drone at or below this altitude is on the ground (the world
+// keeps its skids 0.5 m up). Shared by SimAutopilot, SimAnafi and
+// SimWildBridge.
+constexpr double kSimGroundAltM = 0.6;
+
 // Until `stop`: service(wait_ms) answers the link for up to wait_ms (the time
 // left to the tick), then after the tick service(0) and step(dt), with
 // dt = 1 / rate_hz.

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <thread>
 
+#include "core/angles.h"
 #include "core/error.h"
 #include "simlink/paced_run.h"
 
@@ -14,9 +15,7 @@ namespace doac {
 namespace as = arsdk;
 namespace {
 
-constexpr double kGroundAltM = 0.6;  // at or below: on the ground (the world keeps skids 0.5 m up)
 constexpr double kG = 9.80665;
-constexpr double kDeg = M_PI / 180.0;
 
 float Clamp(float v, double lo, double hi) {
   return static_cast<float>(std::clamp<double>(v, lo, hi));
@@ -336,7 +335,7 @@ void SimAnafi::Step(double dt) {
   applied_ = cmd;
   world_->Step(dt, cmd);
   now_ = world_->t();
-  if (d.altitude() <= kGroundAltM && (state_ == as::kLanding || state_ == as::kEmergency)) {
+  if (d.altitude() <= kSimGroundAltM && (state_ == as::kLanding || state_ == as::kEmergency)) {
     d.pos.z() = -0.5;
     d.vel.setZero();
     SetState(as::kLanded);

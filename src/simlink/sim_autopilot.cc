@@ -10,9 +10,7 @@
 
 namespace doac {
 namespace mv = mavlink;
-namespace {
-constexpr double kGroundAltM = 0.6;  // at or below: on the ground
-}  // namespace
+namespace {}  // namespace
 
 std::string CheckFlavour(const std::string& f) {
   if (f != "px4" && f != "ardupilot") {
@@ -156,7 +154,7 @@ void SimAutopilot::HandleCommand(const mv::CommandLong& c) {
         armed_ = true;
       } else {
         // Disarming in the air only when forced (magic 21196, as PX4).
-        if (alt > kGroundAltM && static_cast<int>(c.param[1]) != 21196) {
+        if (alt > kSimGroundAltM && static_cast<int>(c.param[1]) != 21196) {
           return Ack(c.command, mv::kResultDenied);
         }
         armed_ = false;
@@ -260,7 +258,7 @@ void SimAutopilot::Step(double dt) {
   world_->Step(dt, cmd);
   now_ = world_->t();
   // The world keeps the airframe 0.5 m up (skids on the ground).
-  if (d.altitude() <= kGroundAltM) {
+  if (d.altitude() <= kSimGroundAltM) {
     if (mode_ == Mode::kLand && armed_) {
       armed_ = false;  // auto-disarm on touchdown
       mode_ = Mode::kHold;

@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "core/angles.h"
 #include "core/error.h"
 #include "core/geo.h"
 #include "simlink/paced_run.h"
@@ -24,8 +25,6 @@ namespace doac {
 namespace wb = wildbridge;
 namespace {
 
-constexpr double kGroundAltM = 0.6;  // at or below: on the ground (skids 0.5 m up)
-constexpr double kDeg = M_PI / 180.0;
 constexpr double kLoopPeriodS = 0.1;  // the app's Handler.postDelayed(…, 100)
 
 // Kotlin's Float/Double toString for the values a client sends: "0.1", "-2.0", "1.0E-4".
@@ -645,7 +644,7 @@ void SimWildbridge::Step(double dt) {
     }
   }
   world_->Step(dt, cmd);
-  if (d.altitude() <= kGroundAltM && state_ == State::kLanding) state_ = State::kLanded;
+  if (d.altitude() <= kSimGroundAltM && state_ == State::kLanding) state_ = State::kLanded;
   if (state_ == State::kLanded) {
     d.pos.z() = -0.5;  // stays on the ground, whatever the gusts
     d.vel.setZero();

@@ -51,9 +51,12 @@ bool ValidHost(const std::string& h) {
   return true;
 }
 
+}  // namespace
+
 // httplib's routing and response writing, fed one request at a time by the
 // gate (which owns the sockets and the threads): process_request is what
-// httplib's own accept loop runs per request.
+// httplib's own accept loop runs per request. (Outside the anonymous
+// namespace: LiveServer::Impl holds one.)
 class RouteTable : public httplib::Server {
  public:
   bool ServeOne(httplib::Stream& strm, bool close_connection, bool* closed) {
@@ -66,6 +69,8 @@ class RouteTable : public httplib::Server {
   void MarkRunning(int listen_fd) { svr_sock_ = listen_fd; }
   void MarkStopping() { svr_sock_ = INVALID_SOCKET; }
 };
+
+namespace {
 
 // One request's view of a gate connection for httplib: the bytes the gate
 // has read come first, then the socket, with read and write timeouts.
