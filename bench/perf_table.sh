@@ -38,7 +38,8 @@ median() { sort -g | awk '{a[NR]=$1} END {if (NR==0) print "-"; else print a[int
 bench() {
   local bin=$1 field=$2
   shift 2
-  "$bin" bench --runs 20 "$@" 2>/dev/null | jq -r ".ms.$field.median" 2>/dev/null || echo "-"
+  "$bin" bench --runs 20 "$@" 2>/dev/null |
+    jq -r "if .ms.$field then .ms.$field.median else .$field end" 2>/dev/null || echo "-"
 }
 
 # trace BIN ARGS...: frames/s of a trace of the clip, wall clock, loading included
@@ -58,16 +59,19 @@ trace() {
 }
 
 ROWS=(
-  "YOLO11n at 640, 4K frame, ms|bench detector --detector $M/yolo11n_random.torchscript"
+  "YOLO11n at 640, 4K frame, default (auto), ms|bench detector --detector $M/yolo11n_random.torchscript"
+  "YOLO11n, --precision fp32, ms|bench detector --detector $M/yolo11n_random.torchscript --precision fp32"
   "YOLO11n, --optimize, ms|bench detector --detector $M/yolo11n_random.torchscript --optimize"
-  "ViT-S/14 pose, native .pth, 1 crop, ms|bench crop_pose --detector $M/yolo11n_random.torchscript --pose $M/vit_s14_pose_random.pth"
-  "ViT-S/14 pose, TorchScript .pt, 1 crop, ms|bench crop_pose --detector $M/yolo11n_random.torchscript --pose $M/vit_s14_pose_random.pt"
-  "ViT-S/14 pose, native int8, 1 crop, ms|bench crop_pose --detector $M/yolo11n_random.torchscript --pose $M/vit_s14_pose_random.pth --pose-int8"
-  "ViT-S/14 pose, native bf16, 1 crop, ms|bench crop_pose --detector $M/yolo11n_random.torchscript --pose $M/vit_s14_pose_random.pth --pose-bf16"
-  "trace 4K clip, YOLO11n + ViT-S/14 (1 crop/frame), frames/s|trace --detector $M/yolo11n_boxes.torchscript --pose $M/vit_s14_pose_random.pth"
+  "ViT-S/14 pose, native .pth, 1 crop, default (auto), ms|bench crop_pose --detector $M/yolo11n_random.torchscript --pose $M/vit_s14_pose_random.pth"
+  "ViT-S/14 pose, native .pth, --precision fp32, ms|bench crop_pose --detector $M/yolo11n_random.torchscript --pose $M/vit_s14_pose_random.pth --precision fp32"
+  "ViT-S/14 pose, TorchScript .pt (fp32), 1 crop, ms|bench crop_pose --detector $M/yolo11n_random.torchscript --pose $M/vit_s14_pose_random.pt"
+  "ViT-S/14 pose, native int8, 1 crop, ms|bench crop_pose --detector $M/yolo11n_random.torchscript --pose $M/vit_s14_pose_random.pth --precision int8"
+  "ViT-S/14 pose, native bf16, 1 crop, ms|bench crop_pose --detector $M/yolo11n_random.torchscript --pose $M/vit_s14_pose_random.pth --precision bf16"
+  "models loaded, detector + pose, default, ms|bench load_ms --detector $M/yolo11n_random.torchscript --pose $M/vit_s14_pose_random.pth"
+  "trace 4K clip, YOLO11n + ViT-S/14 (1 crop/frame), default, frames/s|trace --detector $M/yolo11n_boxes.torchscript --pose $M/vit_s14_pose_random.pth"
+  "the same, --precision fp32, frames/s|trace --detector $M/yolo11n_boxes.torchscript --pose $M/vit_s14_pose_random.pth --precision fp32"
   "the same, --pipeline serial, frames/s|trace --detector $M/yolo11n_boxes.torchscript --pose $M/vit_s14_pose_random.pth --pipeline serial"
-  "the same, --pose-int8, frames/s|trace --detector $M/yolo11n_boxes.torchscript --pose $M/vit_s14_pose_random.pth --pose-int8"
-  "the same, --pose-bf16, frames/s|trace --detector $M/yolo11n_boxes.torchscript --pose $M/vit_s14_pose_random.pth --pose-bf16"
+  "the same, --precision int8, frames/s|trace --detector $M/yolo11n_boxes.torchscript --pose $M/vit_s14_pose_random.pth --precision int8"
 )
 
 declare -A NOW OLD
