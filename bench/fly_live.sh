@@ -8,6 +8,7 @@
 #   serial      --pipeline serial --no-predict   the live loop before issue 15
 #   pipelined   --pipeline split --no-predict
 #   predicted   --pipeline split             (the default)
+#   serial_predicted  --pipeline serial     (each model on every core, with prediction)
 #
 # Detectors: yolo11n_random (real YOLO11n cost, random weights: detects
 # nothing, so the pose stage idles), yolo11n_boxes (the same network with one
@@ -67,6 +68,7 @@ mode_flags() {
     serial) echo "--pipeline serial --no-predict" ;;
     pipelined) echo "--pipeline split --no-predict" ;;
     predicted) echo "--pipeline split" ;;
+    serial_predicted) echo "--pipeline serial" ;;
   esac
 }
 
