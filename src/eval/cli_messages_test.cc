@@ -99,7 +99,8 @@ TEST_F(CliMessages, SimOnAFullDiskStopsWithWholeLinesAndOneMessage) {
 
 TEST_F(CliMessages, TraceRefusesDevicesAndItsOwnInput) {
   WriteFixedDetector(P("det.pt"), {{320, 320, 100, 80, 0, 0.9f}}, {"zebra"}, 64);
-  EXPECT_NE(Doac("trace /dev/zero -o t.jsonl --detector det.pt"), 0);
+  // fp32: under auto a bf16 detector's check may print its own line first (AMX).
+  EXPECT_NE(Doac("trace /dev/zero -o t.jsonl --detector det.pt --precision fp32"), 0);
   EXPECT_EQ(OneLine(), "doac: error: /dev/zero: is a character device, not a video file");
   {
     cv::VideoWriter w(P("V.avi"), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10,

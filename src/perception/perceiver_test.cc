@@ -58,6 +58,7 @@ TEST_F(PerceiverTest, FixedDetectorBoxesMapBackToFramePixels) {
                      {"zebra", "giraffe"}, 640);
   PerceptionOptions o;
   o.detector_path = P("det.pt");
+  o.precision = "fp32";  // exact values: auto may run the detector in bf16 (AMX)
   auto p = MakePerceiver(o);
   EXPECT_EQ(p->DetClasses(), (std::vector<std::string>{"zebra", "giraffe"}));
   EXPECT_FALSE(p->HasPose());
@@ -187,6 +188,7 @@ TEST_F(PerceiverTest, RedBlobDetectorFindsAMovingAnimal) {
   WriteRedBlobDetector(P("blob.pt"), {"zebra"}, 320);
   PerceptionOptions o;
   o.detector_path = P("blob.pt");
+  o.precision = "fp32";  // exact boxes: auto may run the detector in bf16 (AMX)
   auto p = MakePerceiver(o);
   for (int x : {40, 300, 500}) {
     cv::Mat frame(360, 640, CV_8UC3, cv::Scalar(60, 140, 60));
